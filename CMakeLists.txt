@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.18)
+project(stablebc VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ProjectWarnings)
+
+find_package(Torch REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+
+# ---- core library: datasets, dynamics, loss, models, training --------------
+add_library(stablebc_core STATIC
+  src/common/atomic_file.cpp
+  src/common/error.cpp
+  datasets/dataset.cpp
+  datasets/csv_format.cpp
+  datasets/rows_json.cpp
+  datasets/batching.cpp
+  src/dynamics/single_integrator.cpp
+  src/dynamics/quadrotor.cpp
+  src/dynamics/registry.cpp
+  src/loss/closed_loop_jacobian.cpp
+  src/loss/eigen_term.cpp
+  src/loss/stable_bc_loss.cpp
+  models/policy.cpp
+  models/torchscript_export.cpp
+  src/training/trainer.cpp
+  src/training/checkpoint.cpp
+  src/training/demo_data.cpp
+  src/training/stability_report.cpp
+  src/training/train_run.cpp
+)
+target_include_directories(stablebc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(stablebc_core PUBLIC cxx_std_17)
+target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
+                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+stablebc_set_warnings(stablebc_core)
+
+# ---- the stablebc command line ----------------------------------------------
+add_executable(stablebc
+  src/cli/main.cpp
+  src/cli/cli_support.cpp
+  train/train_command.cpp
+  train/import_command.cpp
+  train/demo_command.cpp
+  eval/predict_command.cpp
+  eval/inspect_command.cpp
+)
+target_link_libraries(stablebc PRIVATE stablebc_core CLI11::CLI11)
+stablebc_set_warnings(stablebc)
+
+# ---- speed (Google Benchmark), not a test -----------------------------------
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp)
+  target_link_libraries(stablebc_bench PRIVATE stablebc_core benchmark::benchmark)
+  stablebc_set_warnings(stablebc_bench)
+endif()
+
+# ---- tests -------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,197 @@
+#include "datasets/csv_format.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+
+namespace stablebc::datasets {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) fields.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+// Where each kind of column sits in a row.
+struct Layout {
+  int episode_col = -1;
+  int t_col = -1;
+  std::vector<int> x_cols, y_cols, u_cols;  // index k -> field position
+};
+
+// Fills `cols` so that cols[k] is the field of "<prefix>k"; checks contiguity.
+void place_indexed(const std::string& path, int line, const std::map<int, int>& found,
+                   char prefix, std::vector<int>& cols) {
+  if (found.empty()) return;
+  const int max_index = found.rbegin()->first;
+  for (int k = 0; k <= max_index; ++k) {
+    if (!found.count(k))
+      throw_input_error(path, line, 0,
+                        fmt::format("column {}{} is missing (found {}{}; indices must run "
+                                    "from 0 without gaps)",
+                                    prefix, k, prefix, max_index));
+  }
+  for (const auto& [k, field] : found) cols.push_back(field);
+}
+
+Layout parse_header(const std::string& path, int line, const std::vector<std::string>& names) {
+  Layout layout;
+  std::map<int, int> xs, ys, us;
+  for (int c = 0; c < static_cast<int>(names.size()); ++c) {
+    const std::string& name = names[c];
+    auto duplicate = [&] {
+      throw_input_error(path, line, c + 1, "duplicate column '" + name + "'");
+    };
+    if (name == "episode") {
+      if (layout.episode_col >= 0) duplicate();
+      layout.episode_col = c;
+      continue;
+    }
+    if (name == "t") {
+      if (layout.t_col >= 0) duplicate();
+      layout.t_col = c;
+      continue;
+    }
+    const char kind = name.empty() ? '\0' : name[0];
+    const std::string digits = name.size() > 1 ? name.substr(1) : "";
+    const bool numeric = !digits.empty() && digits.size() < 7 &&
+                         digits.find_first_not_of("0123456789") == std::string::npos &&
+                         (digits == "0" || digits[0] != '0');
+    std::map<int, int>* target = kind == 'x' ? &xs : kind == 'y' ? &ys : kind == 'u' ? &us : nullptr;
+    if (!target || !numeric)
+      throw_input_error(path, line, c + 1,
+                        "unknown column '" + name +
+                            "' (expected episode, t, x<k>, y<k> or u<k>)");
+    const int k = std::stoi(digits);
+    if (target->count(k)) duplicate();
+    (*target)[k] = c;
+  }
+  place_indexed(path, line, xs, 'x', layout.x_cols);
+  place_indexed(path, line, ys, 'y', layout.y_cols);
+  place_indexed(path, line, us, 'u', layout.u_cols);
+  if (layout.x_cols.empty()) throw_input_error(path, line, 0, "header has no x columns");
+  return layout;
+}
+
+double parse_number(const std::string& path, int line, int column, const std::string& field) {
+  if (field.empty()) throw_input_error(path, line, column, "empty field");
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(field.c_str(), &end);
+  if (end != field.c_str() + field.size())
+    throw_input_error(path, line, column, "'" + field + "' is not a number");
+  if (!std::isfinite(v) || errno == ERANGE)
+    throw_input_error(path, line, column, "value '" + field + "' is not finite");
+  return v;
+}
+
+int64_t parse_integer(const std::string& path, int line, int column, const std::string& field) {
+  const double v = parse_number(path, line, column, field);
+  if (v != std::floor(v) || std::fabs(v) > 9.0e15)
+    throw_input_error(path, line, column, "'" + field + "' is not an integer");
+  return static_cast<int64_t>(v);
+}
+
+void check_dimension(const std::string& path, const char* what, size_t have, int64_t want) {
+  if (want >= 0 && static_cast<int64_t>(have) != want)
+    throw_input_error(path, 0, 0,
+                      fmt::format("has {} {} columns, expected {}", have, what, want));
+}
+
+}  // namespace
+
+Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
+  std::ifstream in(path);
+  if (!in) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
+
+  Layout layout;
+  bool have_header = false;
+  size_t width = 0;
+  std::vector<double> xs, ys, us;
+  std::vector<int64_t> episode, t;
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const std::string text = trim(raw);
+    if (text.empty() || text[0] == '#') continue;
+    const auto fields = split_fields(text);
+    if (!have_header) {
+      layout = parse_header(path, line, fields);
+      width = fields.size();
+      have_header = true;
+      check_dimension(path, "x", layout.x_cols.size(), options.expect_nx);
+      check_dimension(path, "y", layout.y_cols.size(), options.expect_ny);
+      if (options.require_actions && layout.u_cols.empty())
+        throw_input_error(path, line, 0, "header has no u (action) columns");
+      if (options.require_actions || !layout.u_cols.empty())
+        check_dimension(path, "u", layout.u_cols.size(), options.expect_nu);
+      continue;
+    }
+    if (fields.size() != width)
+      throw_input_error(path, line, 0,
+                        fmt::format("expected {} fields as in the header, found {}", width,
+                                    fields.size()));
+    for (int c : layout.x_cols) xs.push_back(parse_number(path, line, c + 1, fields[c]));
+    for (int c : layout.y_cols) ys.push_back(parse_number(path, line, c + 1, fields[c]));
+    for (int c : layout.u_cols) us.push_back(parse_number(path, line, c + 1, fields[c]));
+    const int64_t row = static_cast<int64_t>(episode.size());
+    episode.push_back(layout.episode_col >= 0
+                          ? parse_integer(path, line, layout.episode_col + 1, fields[layout.episode_col])
+                          : row);
+    t.push_back(layout.t_col >= 0 ? parse_integer(path, line, layout.t_col + 1, fields[layout.t_col])
+                                  : 0);
+  }
+  if (!have_header) throw_input_error(path, 0, 0, "empty file: no header line");
+  const int64_t n = static_cast<int64_t>(episode.size());
+  if (n == 0) throw_input_error(path, 0, 0, "empty dataset: header but no data rows");
+
+  auto to_tensor = [n](std::vector<double>& v, size_t cols) {
+    return torch::from_blob(v.data(), {n, static_cast<int64_t>(cols)}, torch::kFloat64).clone();
+  };
+  return make_dataset(to_tensor(xs, layout.x_cols.size()), to_tensor(ys, layout.y_cols.size()),
+                      to_tensor(us, layout.u_cols.size()), std::move(episode), std::move(t));
+}
+
+void save_csv(const Dataset& data, const std::string& path) {
+  data.validate();
+  std::string text = "episode,t";
+  for (int64_t k = 0; k < data.nx(); ++k) text += fmt::format(",x{}", k);
+  for (int64_t k = 0; k < data.ny(); ++k) text += fmt::format(",y{}", k);
+  for (int64_t k = 0; k < data.nu(); ++k) text += fmt::format(",u{}", k);
+  text += '\n';
+  auto x = data.x.contiguous(), y = data.y.contiguous(), u = data.u.contiguous();
+  const double* xp = x.data_ptr<double>();
+  const double* yp = y.data_ptr<double>();
+  const double* up = u.data_ptr<double>();
+  for (int64_t i = 0; i < data.size(); ++i) {
+    text += fmt::format("{},{}", data.episode[i], data.t[i]);
+    for (int64_t k = 0; k < data.nx(); ++k) text += fmt::format(",{:.17g}", xp[i * data.nx() + k]);
+    for (int64_t k = 0; k < data.ny(); ++k) text += fmt::format(",{:.17g}", yp[i * data.ny() + k]);
+    for (int64_t k = 0; k < data.nu(); ++k) text += fmt::format(",{:.17g}", up[i * data.nu() + k]);
+    text += '\n';
+  }
+  write_text_atomically(path, text);
+}
+
+}  // namespace stablebc::datasets

@@ -1,0 +1,28 @@
+#pragma once
+// The native dataset file: CSV with a header naming the columns
+//   episode, t            (both optional)
+//   x0.., y0.., u0..      (any order; indices contiguous from 0)
+// Lines starting with '#' and blank lines are ignored.
+#include <string>
+
+#include "datasets/dataset.h"
+
+namespace stablebc::datasets {
+
+struct CsvLoadOptions {
+  int64_t expect_nx = -1;      // required number of x columns; -1 accepts any
+  int64_t expect_ny = -1;      // required number of y columns; -1 accepts any
+  int64_t expect_nu = -1;      // required number of u columns; -1 accepts any
+  bool require_actions = true; // false lets files without u columns load (predict)
+};
+
+// Loads `path`. Every problem (missing file, ragged row, non-number, NaN or inf,
+// no rows, missing or gapped column index, wrong dimensions) throws InputError
+// naming the file and, where there is one, the line and column.
+Dataset load_csv(const std::string& path, const CsvLoadOptions& options = {});
+
+// Writes `data` (with episode and t columns) atomically; floats are printed
+// with 17 significant digits so that load_csv(save_csv(d)) == d exactly.
+void save_csv(const Dataset& data, const std::string& path);
+
+}  // namespace stablebc::datasets

@@ -1,0 +1,61 @@
+// `stablebc inspect`: local stability of an exported policy on a dataset: how
+// many rows have a stable A1, and the spread of max Re eig(A1) and ||A2||.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <iostream>
+#include <memory>
+
+#include "datasets/csv_format.h"
+#include "models/torchscript_export.h"
+#include "src/cli/commands.h"
+#include "src/common/atomic_file.h"
+#include "src/dynamics/dynamics.h"
+#include "src/training/stability_report.h"
+
+namespace stablebc::cli {
+namespace {
+
+struct InspectArgs {
+  std::string policy, data, dynamics, json;
+};
+
+void run_inspect(const InspectArgs& a) {
+  models::ExportedPolicy policy(a.policy);
+  const auto& info = policy.info();
+  datasets::CsvLoadOptions load;
+  load.expect_nx = info.nx;
+  load.expect_ny = info.ny;
+  load.require_actions = false;
+  const auto data = datasets::load_csv(a.data, load);
+  const auto dyn = dynamics::make_dynamics(a.dynamics.empty() ? info.dynamics : a.dynamics, info.nx);
+  const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
+  const auto report = training::stability_report(fn, *dyn, data);
+  if (a.json == "-") {
+    std::cout << training::report_json(report);
+    return;
+  }
+  std::cout << fmt::format("policy {} ({}, dynamics {}) on {}\n", a.policy, info.algorithm,
+                           dyn->name(), a.data)
+            << training::report_table(report);
+  if (!a.json.empty()) {
+    write_text_atomically(a.json, training::report_json(report));
+    std::cout << "wrote " << a.json << "\n";
+  }
+}
+
+}  // namespace
+
+void add_inspect_command(CLI::App& app) {
+  auto a = std::make_shared<InspectArgs>();
+  auto* cmd = app.add_subcommand("inspect", "Local stability of a policy on a dataset");
+  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
+  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
+  cmd->add_option("--dynamics", a->dynamics, "Robot dynamics (default: the policy's)")
+      ->check(CLI::IsMember({"single_integrator", "quadrotor"}));
+  cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)");
+  cmd->callback([a] { run_inspect(*a); });
+}
+
+}  // namespace stablebc::cli

@@ -1,0 +1,51 @@
+// `stablebc predict`: run an exported policy on every row of a dataset.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <iostream>
+#include <memory>
+
+#include "datasets/csv_format.h"
+#include "models/torchscript_export.h"
+#include "src/cli/commands.h"
+
+namespace stablebc::cli {
+namespace {
+
+struct PredictArgs {
+  std::string policy, data, out = "predictions.csv";
+};
+
+void run_predict(const PredictArgs& a) {
+  models::ExportedPolicy policy(a.policy);
+  const auto& info = policy.info();
+  datasets::CsvLoadOptions load;
+  load.expect_nx = info.nx;
+  load.expect_ny = info.ny;
+  load.require_actions = false;
+  auto data = datasets::load_csv(a.data, load);
+  torch::NoGradGuard no_grad;
+  auto actions = policy.forward(data.state());
+  const bool had_labels = data.nu() == info.nu;
+  const double mse = had_labels ? torch::mse_loss(actions.to(torch::kFloat64), data.u).item<double>() : 0.0;
+  data.u = actions.to(torch::kFloat64);
+  datasets::save_csv(data, a.out);
+  std::cout << fmt::format("wrote {} actions to {}", data.size(), a.out);
+  if (had_labels) std::cout << fmt::format(" (MSE against the file's u columns: {:.6g})", mse);
+  std::cout << "\n";
+}
+
+}  // namespace
+
+void add_predict_command(CLI::App& app) {
+  auto a = std::make_shared<PredictArgs>();
+  auto* cmd = app.add_subcommand("predict", "The policy's action for every row of a dataset");
+  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
+  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
+  cmd->add_option("--out", a->out, "Output CSV: the rows with u replaced by the policy's action")
+      ->capture_default_str();
+  cmd->callback([a] { run_predict(*a); });
+}
+
+}  // namespace stablebc::cli

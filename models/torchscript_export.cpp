@@ -1,0 +1,102 @@
+#include "models/torchscript_export.h"
+
+#include <fmt/format.h>
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+
+namespace stablebc::models {
+namespace {
+
+// The forward's source: TorchScript inside define() cannot resolve
+// torch.nn.functional, so layers are written with torch.matmul.
+std::string forward_source(size_t n_layers, Activation activation) {
+  const char* act = activation == Activation::kReLU ? "torch.relu" : "torch.tanh";
+  std::string src =
+      "def forward(self, state: Tensor) -> Tensor:\n"
+      "    assert state.dim() == 2 and state.size(1) == self.nx + self.ny, "
+      "'policy expects state [B, nx + ny]'\n"
+      "    h = (state.to(self.input_mean.dtype) - self.input_mean) / self.input_std\n";
+  for (size_t i = 0; i < n_layers; ++i) {
+    const std::string affine = fmt::format("torch.matmul(h, self.w{}.t()) + self.b{}", i, i);
+    if (i + 1 < n_layers)
+      src += fmt::format("    h = {}({})\n", act, affine);
+    else
+      src += fmt::format("    h = {}\n", affine);
+  }
+  src += "    return h * self.output_scale + self.output_offset\n";
+  return src;
+}
+
+}  // namespace
+
+void export_policy(Policy& policy, const ExportInfo& info, const std::string& path) {
+  torch::NoGradGuard no_grad;
+  torch::jit::Module m("StableBcPolicy");
+  const auto& opt = policy->options();
+  const auto f32 = torch::kFloat32;
+  m.register_attribute("nx", c10::IntType::get(), opt.nx());
+  m.register_attribute("ny", c10::IntType::get(), opt.ny());
+  m.register_attribute("nu", c10::IntType::get(), opt.nu());
+  m.register_attribute("algorithm", c10::StringType::get(), info.algorithm);
+  m.register_attribute("dynamics", c10::StringType::get(), info.dynamics);
+  m.register_attribute("task", c10::StringType::get(), info.task);
+  m.register_buffer("input_mean", policy->input_mean().detach().to(f32).clone());
+  m.register_buffer("input_std", policy->input_std().detach().to(f32).clone());
+  m.register_buffer("output_scale", policy->output_scale().detach().to(f32).clone());
+  m.register_buffer("output_offset", policy->output_offset().detach().to(f32).clone());
+  const auto& layers = policy->layers();
+  for (size_t i = 0; i < layers.size(); ++i) {
+    m.register_parameter("w" + std::to_string(i), layers[i]->weight.detach().to(f32).clone(), false);
+    m.register_parameter("b" + std::to_string(i), layers[i]->bias.detach().to(f32).clone(), false);
+  }
+  m.define(forward_source(layers.size(), opt.activation()));
+  write_atomically(path, [&](const std::string& tmp) { m.save(tmp); });
+}
+
+ExportedPolicy::ExportedPolicy(const std::string& path) : path_(path) {
+  if (!std::filesystem::exists(path))
+    throw InputError(path + ": policy file not found");
+  try {
+    module_ = std::make_unique<torch::jit::Module>(torch::jit::load(path));
+  } catch (const c10::Error&) {
+    throw InputError(path + ": not a TorchScript policy (torch::jit::load failed)");
+  }
+  try {
+    info_.nx = module_->attr("nx").toInt();
+    info_.ny = module_->attr("ny").toInt();
+    info_.nu = module_->attr("nu").toInt();
+    info_.algorithm = module_->attr("algorithm").toStringRef();
+    info_.dynamics = module_->attr("dynamics").toStringRef();
+    info_.task = module_->attr("task").toStringRef();
+  } catch (const c10::Error&) {
+    throw InputError(path + ": TorchScript module lacks the policy attributes "
+                            "(nx, ny, nu, algorithm, dynamics, task); was it exported by stablebc?");
+  }
+  module_->eval();
+}
+
+ExportedPolicy::~ExportedPolicy() = default;
+ExportedPolicy::ExportedPolicy(ExportedPolicy&&) noexcept = default;
+ExportedPolicy& ExportedPolicy::operator=(ExportedPolicy&&) noexcept = default;
+
+torch::Tensor ExportedPolicy::forward(const torch::Tensor& state) {
+  if (state.dim() != 2 || state.size(1) != info_.nx + info_.ny)
+    throw InputError(fmt::format("{}: policy expects states with {} columns (nx {} + ny {}), got {}",
+                                 path_, info_.nx + info_.ny, info_.nx, info_.ny,
+                                 state.dim() == 2 ? state.size(1) : -1));
+  return module_->forward({state.to(torch::kFloat32)}).toTensor();
+}
+
+void ExportedPolicy::expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const {
+  if (info_.nx != nx || info_.ny != ny || info_.nu != nu)
+    throw InputError(fmt::format(
+        "{}: policy has nx={}, ny={}, nu={} (task '{}'), expected nx={}, ny={}, nu={}", path_,
+        info_.nx, info_.ny, info_.nu, info_.task, nx, ny, nu));
+}
+
+}  // namespace stablebc::models

@@ -1,0 +1,56 @@
+#pragma once
+// Deployment: the trained policy as a TorchScript module whose
+//   forward(state: Tensor[B, nx+ny]) -> Tensor[B, nu]
+// has the input normalisation and output map built in (state = x then y, output
+// unclipped), with attributes nx, ny, nu, algorithm, dynamics and task. It loads
+// with torch::jit::load in C++ and torch.jit.load in Python.
+#include <torch/types.h>
+
+#include <memory>
+#include <string>
+
+#include "models/policy.h"
+
+namespace torch::jit {
+struct Module;
+}
+
+namespace stablebc::models {
+
+struct ExportInfo {
+  std::string algorithm;  // e.g. "bc", "stable_bc"
+  std::string dynamics;   // e.g. "single_integrator"
+  std::string task;       // e.g. "generic", "intersection"
+};
+
+// Writes the module to `path` atomically.
+void export_policy(Policy& policy, const ExportInfo& info, const std::string& path);
+
+// What an exported file says about itself.
+struct ExportedPolicyInfo {
+  int64_t nx = 0, ny = 0, nu = 0;
+  std::string algorithm, dynamics, task;
+};
+
+// A loaded exported policy: the module and its attributes. Throws InputError
+// naming the file when it is missing, not TorchScript, or lacks the attributes.
+class ExportedPolicy {
+ public:
+  explicit ExportedPolicy(const std::string& path);
+  ~ExportedPolicy();
+  ExportedPolicy(ExportedPolicy&&) noexcept;
+  ExportedPolicy& operator=(ExportedPolicy&&) noexcept;
+
+  const ExportedPolicyInfo& info() const { return info_; }
+  // state [B, nx + ny] (any float dtype) -> action [B, nu], float32.
+  torch::Tensor forward(const torch::Tensor& state);
+  // Throws InputError if the policy does not have these dimensions.
+  void expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const;
+
+ private:
+  std::string path_;
+  std::unique_ptr<torch::jit::Module> module_;
+  ExportedPolicyInfo info_;
+};
+
+}  // namespace stablebc::models

@@ -1,0 +1,58 @@
+#!/bin/sh
+# Installs every system package Stable-BC needs, from Debian's archive only.
+# Idempotent: apt-get skips what is already installed. Used by README.md,
+# .ci/run and docker/Dockerfile. Run as root (or through sudo).
+set -eu
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "setup.sh: must run as root (try: sudo sh scripts/setup.sh)" >&2
+  exit 1
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+
+# Why each package is here:
+#   build-essential cmake ninja-build  toolchain (a fresh machine has none)
+#   libtorch-dev                      the LibTorch C++ frontend (1.13.1, CPU)
+#   libopenblas0-openmp               fast BLAS sharing LibTorch's OpenMP runtime;
+#                                     the default reference BLAS is 3-6x slower and
+#                                     the pthread build spins on 2 cores
+#   libopencv-dev                     images (visual task, air-hockey camera)
+#   libeigen3-dev                     small dense linear algebra outside torch
+#   libfmt-dev                        formatting of progress lines and tables
+#   libgtest-dev libgmock-dev         unit tests
+#   libbenchmark-dev                  the stablebc_bench speed binary
+#   libcli11-dev                      the stablebc command line (subcommands, --help)
+#   nlohmann-json3-dev                configs, run records, JSON importer
+#   gnuplot-nox                       PNG figures
+#   python3-torch                     checks that exported TorchScript loads in Python
+PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
+  libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
+  libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch"
+
+missing=""
+for p in $PACKAGES; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing="$missing $p"
+done
+
+if [ -n "$missing" ]; then
+  echo "setup.sh: installing:$missing"
+  apt-get update
+  # shellcheck disable=SC2086
+  apt-get install -y --no-install-recommends $missing
+  # The pthread OpenBLAS must never be the active BLAS here.
+  if dpkg-query -W -f='${Status}' libopenblas0-pthread 2>/dev/null | grep -q "ok installed"; then
+    apt-get remove -y libopenblas0-pthread || true
+  fi
+fi
+
+# Point the BLAS/LAPACK alternatives at the OpenMP OpenBLAS.
+arch_dir=/usr/lib/x86_64-linux-gnu
+for lib in libblas.so.3 liblapack.so.3; do
+  alt="${lib%.so.3}.so.3-x86_64-linux-gnu"
+  cand="$arch_dir/openblas-openmp/$lib"
+  if [ -e "$cand" ]; then
+    update-alternatives --set "$alt" "$cand" >/dev/null 2>&1 || true
+  fi
+done
+echo "setup.sh: system packages ready"

@@ -1,0 +1,59 @@
+// stablebc: behavior cloning that stays stable under covariate shift.
+// Parses the command line, runs one subcommand, and turns every error into one
+// line on stderr with exit code 2 (bad arguments) or 1 (a failed run).
+#include <CLI/CLI.hpp>
+#include <c10/util/Exception.h>
+
+#include <iostream>
+
+#include "src/cli/cli_support.h"
+#include "src/cli/commands.h"
+#include "src/common/error.h"
+
+namespace {
+
+// First line of a torch error: the rest is a C++ stack trace.
+std::string first_line(const std::string& s) {
+  const auto b = s.find_first_not_of(" \n");
+  if (b == std::string::npos) return s;
+  return s.substr(b, s.find('\n', b) - b);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stablebc: behavior cloning with the Stable-BC loss (Mehta et al., RA-L 2025)",
+               "stablebc"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "stablebc 0.1.0");
+  stablebc::cli::add_train_command(app);
+  stablebc::cli::add_predict_command(app);
+  stablebc::cli::add_inspect_command(app);
+  stablebc::cli::add_import_command(app);
+  stablebc::cli::add_demo_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "stablebc: error: " << e.what() << " (see stablebc --help)\n";
+    return stablebc::cli::kExitUsage;
+  } catch (const stablebc::UsageError& e) {
+    std::cerr << "stablebc: error: " << e.what() << " (see stablebc --help)\n";
+    return stablebc::cli::kExitUsage;
+  } catch (const stablebc::InputError& e) {
+    std::cerr << "stablebc: error: " << e.what() << "\n";
+    return stablebc::cli::kExitFailure;
+  } catch (const c10::Error& e) {
+    std::cerr << "stablebc: error: " << first_line(e.what_without_backtrace()) << "\n";
+    return stablebc::cli::kExitFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "stablebc: error: " << first_line(e.what()) << "\n";
+    return stablebc::cli::kExitFailure;
+  }
+  return 0;
+}

@@ -1,0 +1,22 @@
+#include <torch/torch.h>
+
+#include "src/common/error.h"
+#include "src/dynamics/dynamics.h"
+#include "src/dynamics/quadrotor.h"
+#include "src/dynamics/single_integrator.h"
+
+namespace stablebc::dynamics {
+
+torch::Tensor Dynamics::g(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&) const {
+  TORCH_CHECK(false, name(), ": the environment dynamics g are not modelled");
+}
+
+std::string dynamics_names() { return "single_integrator, quadrotor"; }
+
+std::unique_ptr<Dynamics> make_dynamics(const std::string& name, int64_t dim) {
+  if (name == "single_integrator") return std::make_unique<SingleIntegrator>(dim);
+  if (name == "quadrotor") return std::make_unique<Quadrotor>();
+  throw InputError("unknown dynamics '" + name + "' (expected one of: " + dynamics_names() + ")");
+}
+
+}  // namespace stablebc::dynamics

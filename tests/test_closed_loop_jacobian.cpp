@@ -1,0 +1,90 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "models/policy.h"
+#include "src/dynamics/linear.h"
+#include "src/dynamics/quadrotor.h"
+#include "src/dynamics/single_integrator.h"
+#include "src/loss/closed_loop_jacobian.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::loss {
+namespace {
+
+using stablebc::testing::all_close;
+
+models::Policy double_policy(int64_t nx, int64_t ny, int64_t nu, std::vector<int64_t> hidden,
+                             models::Activation act, uint64_t seed) {
+  models::Policy p(models::PolicyOptions(nx, ny, nu).hidden(hidden).activation(act));
+  p->reset_parameters(models::make_generator(seed));
+  p->to(torch::kFloat64);
+  return p;
+}
+
+// Finite-difference Jacobian of s -> F(s) row by row, in double precision.
+torch::Tensor fd_jacobian(const std::function<torch::Tensor(const torch::Tensor&)>& closed,
+                          const torch::Tensor& s, double h = 1e-6) {
+  torch::NoGradGuard no_grad;
+  const int64_t b = s.size(0), ns = s.size(1);
+  const int64_t nf = closed(s).size(1);
+  auto j = torch::zeros({b, nf, ns}, torch::kFloat64);
+  for (int64_t k = 0; k < ns; ++k) {
+    auto e = torch::zeros({1, ns}, torch::kFloat64);
+    e[0][k] = h;
+    j.select(2, k).copy_((closed(s + e) - closed(s - e)) / (2 * h));
+  }
+  return j;
+}
+
+TEST(ClosedLoopJacobian, MatchesFiniteDifferencesForSingleIntegrator) {
+  auto policy = double_policy(2, 2, 2, {16, 16}, models::Activation::kTanh, 1);
+  dynamics::SingleIntegrator dyn(2);
+  auto s = torch::randn({7, 4}, models::make_generator(2), torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  const auto j = closed_loop_jacobian(fn, dyn, s, 2, false, false);
+  ASSERT_EQ(j.jacobian.sizes(), (std::vector<int64_t>{7, 2, 4}));
+  EXPECT_TRUE(all_close(j.jacobian, fd_jacobian(fn, s), 1e-8));
+  EXPECT_TRUE(all_close(j.action, policy->forward(s), 1e-15));
+}
+
+TEST(ClosedLoopJacobian, MatchesFiniteDifferencesForQuadrotor) {
+  auto policy = double_policy(6, 0, 3, {16, 16}, models::Activation::kTanh, 3);
+  policy->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({9.81, 0.0, 0.0}));
+  dynamics::Quadrotor dyn;
+  auto s = torch::randn({5, 6}, models::make_generator(4), torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  const auto closed = [&](const torch::Tensor& x) { return dyn.f(x, fn(x)); };
+  const auto j = closed_loop_jacobian(fn, dyn, s, 6, false, false);
+  ASSERT_EQ(j.jacobian.sizes(), (std::vector<int64_t>{5, 6, 6}));
+  EXPECT_TRUE(all_close(j.jacobian, fd_jacobian(closed, s), 1e-7));
+}
+
+TEST(ClosedLoopJacobian, LinearSystemGivesAnalyticClosedLoop) {
+  // x_dot = A x + B u with the linear policy u = K x + k: the error dynamics are A + B K.
+  auto a = torch::tensor({{0.0, 1.0, 0.0}, {-2.0, -0.5, 1.0}, {0.3, 0.0, -1.0}}, torch::kFloat64);
+  auto b = torch::tensor({{0.0, 0.0}, {1.0, 0.0}, {0.5, 2.0}}, torch::kFloat64);
+  dynamics::Linear dyn(a, b);
+  auto policy = double_policy(3, 0, 2, {}, models::Activation::kReLU, 5);
+  policy->layers()[0]->bias.data().fill_(0.7);
+  const auto k = policy->layers()[0]->weight.detach();
+  auto s = torch::randn({4, 3}, models::make_generator(6), torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  const auto j = closed_loop_jacobian(fn, dyn, s, 3, false, false);
+  const auto expected = (a + b.matmul(k)).unsqueeze(0).expand({4, 3, 3});
+  EXPECT_TRUE(all_close(j.jacobian, expected, 1e-14));
+}
+
+TEST(ClosedLoopJacobian, IsDifferentiableWithCreateGraph) {
+  auto policy = double_policy(2, 2, 2, {8}, models::Activation::kTanh, 7);
+  dynamics::SingleIntegrator dyn(2);
+  auto s = torch::randn({3, 4}, models::make_generator(8), torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  const auto j = closed_loop_jacobian(fn, dyn, s, 2, false, true);
+  j.jacobian.pow(2).sum().backward();
+  const auto& w0 = policy->layers()[0]->weight;
+  ASSERT_TRUE(w0.grad().defined());
+  EXPECT_GT(w0.grad().abs().sum().item<double>(), 0.0);
+}
+
+}  // namespace
+}  // namespace stablebc::loss

@@ -1,0 +1,139 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "datasets/csv_format.h"
+#include "src/common/error.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::datasets {
+namespace {
+
+using stablebc::testing::TempDir;
+using stablebc::testing::write_file;
+
+Dataset random_dataset(int64_t n, int64_t nx, int64_t ny, int64_t nu) {
+  torch::manual_seed(7);
+  std::vector<int64_t> episode(n), t(n);
+  for (int64_t i = 0; i < n; ++i) episode[i] = i / 5, t[i] = i % 5;
+  // Values with full 53-bit mantissas and a wide range of exponents.
+  auto scale = torch::pow(10.0, torch::randint(-12, 12, {n, 1}, torch::kFloat64));
+  return make_dataset(torch::randn({n, nx}, torch::kFloat64) * scale,
+                      torch::randn({n, ny}, torch::kFloat64), torch::randn({n, nu}, torch::kFloat64),
+                      episode, t);
+}
+
+TEST(DatasetCsv, SaveLoadRoundTripIsExact) {
+  TempDir dir;
+  const auto d = random_dataset(23, 2, 3, 2);
+  save_csv(d, dir.file("d.csv"));
+  const auto back = load_csv(dir.file("d.csv"));
+  EXPECT_TRUE(torch::equal(back.x, d.x));
+  EXPECT_TRUE(torch::equal(back.y, d.y));
+  EXPECT_TRUE(torch::equal(back.u, d.u));
+  EXPECT_EQ(back.episode, d.episode);
+  EXPECT_EQ(back.t, d.t);
+}
+
+TEST(DatasetCsv, EmptyYRoundTrips) {
+  TempDir dir;
+  const auto d = random_dataset(4, 6, 0, 3);
+  save_csv(d, dir.file("d.csv"));
+  const auto back = load_csv(dir.file("d.csv"));
+  EXPECT_EQ(back.ny(), 0);
+  EXPECT_TRUE(torch::equal(back.x, d.x));
+}
+
+TEST(DatasetCsv, ColumnsInAnyOrderCommentsAndOptionalEpisode) {
+  TempDir dir;
+  write_file(dir.file("d.csv"),
+             "# a comment\n"
+             "u1,x1,u0,y0,x0\n"
+             "\n"
+             "1,2,3,4,5\n"
+             "# another\n"
+             "6,7,8,9,10\n");
+  const auto d = load_csv(dir.file("d.csv"));
+  ASSERT_EQ(d.size(), 2);
+  EXPECT_EQ(d.x[0][0].item<double>(), 5.0);
+  EXPECT_EQ(d.x[0][1].item<double>(), 2.0);
+  EXPECT_EQ(d.u[1][0].item<double>(), 8.0);
+  EXPECT_EQ(d.u[1][1].item<double>(), 6.0);
+  EXPECT_EQ(d.y[1][0].item<double>(), 9.0);
+  // Without an episode column every row is its own episode.
+  EXPECT_EQ(d.num_episodes(), 2);
+}
+
+struct BadCase {
+  const char* name;
+  const char* text;
+  std::vector<std::string> message_parts;
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class DatasetCsvErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(DatasetCsvErrors, NamesFileLineAndColumn) {
+  TempDir dir;
+  const auto path = dir.file("bad.csv");
+  write_file(path, GetParam().text);
+  try {
+    load_csv(path, {});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    for (const auto& part : GetParam().message_parts)
+      EXPECT_NE(msg.find(part), std::string::npos) << "'" << msg << "' lacks '" << part << "'";
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Loader, DatasetCsvErrors,
+    ::testing::Values(
+        BadCase{"ragged", "episode,t,x0,u0\n0,0,1,2\n0,1,1\n", {":3", "expected 4 fields", "found 3"}},
+        BadCase{"not_a_number", "x0,u0\n1,abc\n", {":2", "column 2", "'abc' is not a number"}},
+        BadCase{"nan", "x0,u0\n1,2\nnan,2\n", {":3", "column 1", "not finite"}},
+        BadCase{"inf", "x0,u0\n1,-inf\n", {":2", "column 2", "not finite"}},
+        BadCase{"overflow", "x0,u0\n1,1e999\n", {":2", "not finite"}},
+        BadCase{"empty_field", "x0,u0\n1,\n", {":2", "column 2", "empty field"}},
+        BadCase{"no_rows", "# only a header\nx0,u0\n", {"empty dataset"}},
+        BadCase{"empty_file", "", {"empty file"}},
+        BadCase{"gap", "x0,x2,u0\n1,2,3\n", {":1", "column x1 is missing"}},
+        BadCase{"no_zero", "x1,u0\n1,2\n", {"column x0 is missing"}},
+        BadCase{"unknown_column", "x0,speed,u0\n1,2,3\n", {":1", "column 2", "unknown column 'speed'"}},
+        BadCase{"leading_zero", "x0,x01,u0\n1,2,3\n", {"unknown column 'x01'"}},
+        BadCase{"duplicate", "x0,x0,u0\n1,2,3\n", {"duplicate column 'x0'"}},
+        BadCase{"no_actions", "x0,y0\n1,2\n", {"no u (action) columns"}},
+        BadCase{"episode_not_integer", "episode,x0,u0\n1.5,2,3\n", {":2", "column 1", "not an integer"}}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+TEST(DatasetCsv, MissingFileIsNamed) {
+  EXPECT_THROW_WITH(load_csv("/nonexistent/demos.csv"), InputError, "/nonexistent/demos.csv",
+                    "cannot open");
+}
+
+TEST(DatasetCsv, WrongDimensionsAreReported) {
+  TempDir dir;
+  write_file(dir.file("d.csv"), "x0,x1,x2,u0,u1\n1,2,3,4,5\n");
+  CsvLoadOptions opt;
+  opt.expect_nx = 2;
+  EXPECT_THROW_WITH(load_csv(dir.file("d.csv"), opt), InputError, "has 3 x columns, expected 2");
+  opt.expect_nx = 3;
+  opt.expect_nu = 3;
+  EXPECT_THROW_WITH(load_csv(dir.file("d.csv"), opt), InputError, "has 2 u columns, expected 3");
+}
+
+TEST(DatasetCsv, ActionsOptionalForPrediction) {
+  TempDir dir;
+  write_file(dir.file("d.csv"), "x0,y0\n1,2\n");
+  CsvLoadOptions opt;
+  opt.require_actions = false;
+  const auto d = load_csv(dir.file("d.csv"), opt);
+  EXPECT_EQ(d.nu(), 0);
+  EXPECT_EQ(d.size(), 1);
+}
+
+}  // namespace
+}  // namespace stablebc::datasets

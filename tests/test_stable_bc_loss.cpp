@@ -1,0 +1,93 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "models/policy.h"
+#include "src/common/error.h"
+#include "src/dynamics/single_integrator.h"
+#include "src/loss/stable_bc_loss.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::loss {
+namespace {
+
+struct LossFixture {
+  models::Policy policy{models::PolicyOptions(2, 2, 2).hidden({16, 16})};
+  dynamics::SingleIntegrator dyn{2};
+  torch::Tensor s, u;
+  PolicyFn fn;
+  LossFixture() {
+    policy->reset_parameters(models::make_generator(1));
+    auto gen = models::make_generator(2);
+    s = torch::rand({32, 4}, gen) * 20 - 10;
+    u = torch::rand({32, 2}, gen) * 2 - 1;
+    fn = [this](const torch::Tensor& x) { return policy->forward(x); };
+  }
+};
+
+TEST(StableBcLoss, BcIsTheMeanSquaredError) {
+  LossFixture t;
+  StableBcLossOptions opt;
+  const auto terms = stable_bc_loss(t.fn, nullptr, t.s, t.u, 2, opt);
+  EXPECT_FLOAT_EQ(terms.total.item<float>(), torch::mse_loss(t.policy(t.s), t.u).item<float>());
+  EXPECT_EQ(terms.eig.item<float>(), 0.0f);
+}
+
+TEST(StableBcLoss, GradientReachesEveryWeight) {
+  LossFixture t;
+  StableBcLossOptions opt;
+  opt.form = LossForm::kModelFree;
+  opt.lambda_eig = 10.0;
+  opt.lambda_a2 = 0.1;
+  auto terms = stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, opt);
+  ASSERT_GT(terms.eigen.unstable_samples, 0) << "the random policy should be unstable somewhere";
+  EXPECT_GT(terms.eig.item<float>(), 0.0f);
+  EXPECT_GT(terms.a2.item<float>(), 0.0f);
+  terms.total.backward();
+  for (const auto& p : t.policy->named_parameters()) {
+    ASSERT_TRUE(p.value().grad().defined()) << p.key();
+    EXPECT_TRUE(torch::isfinite(p.value().grad()).all().item<bool>()) << p.key();
+    EXPECT_GT(p.value().grad().abs().sum().item<float>(), 0.0f) << p.key();
+  }
+}
+
+TEST(StableBcLoss, StabilityTermAloneMovesHiddenWeights) {
+  // With the MSE and A2 weights cancelled out, the eigenvalue term must still
+  // produce gradient on the first layer: it goes through the double backward.
+  LossFixture t;
+  StableBcLossOptions opt;
+  opt.form = LossForm::kModelFree;
+  opt.lambda_a2 = 0.0;
+  auto terms = stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, opt);
+  terms.eig.backward();
+  const auto& w0 = t.policy->layers()[0]->weight;
+  ASSERT_TRUE(w0.grad().defined());
+  EXPECT_GT(w0.grad().abs().sum().item<float>(), 0.0f);
+}
+
+TEST(StableBcLoss, ModelBasedWithUnmodelledEnvironmentIsAnError) {
+  LossFixture t;
+  StableBcLossOptions opt;
+  opt.form = LossForm::kModelBased;
+  EXPECT_THROW_WITH(stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, opt), InputError,
+                    "environment dynamics g");
+}
+
+TEST(StableBcLoss, MeanReductionScalesTheEigenvalueTerm) {
+  LossFixture t;
+  StableBcLossOptions sum_opt;
+  sum_opt.form = LossForm::kModelFree;
+  auto mean_opt = sum_opt;
+  mean_opt.eigen.reduction = Reduction::kMean;
+  const auto s = stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, sum_opt);
+  const auto m = stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, mean_opt);
+  EXPECT_NEAR(m.eig.item<float>() * 32.0f, s.eig.item<float>(), 1e-4f * s.eig.item<float>());
+}
+
+TEST(StableBcLoss, ParsesNames) {
+  EXPECT_EQ(parse_loss_form("stable_bc"), LossForm::kModelFree);
+  EXPECT_THROW_WITH(parse_loss_form("dagger"), InputError, "dagger");
+  EXPECT_THROW_WITH(parse_reduction("max"), InputError, "max");
+}
+
+}  // namespace
+}  // namespace stablebc::loss

@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include "src/common/error.h"
+#include "src/dynamics/single_integrator.h"
+#include "src/training/demo_data.h"
+#include "src/training/train_run.h"
+#include "src/training/trainer.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::training {
+namespace {
+
+using stablebc::testing::TempDir;
+
+datasets::Dataset small_data() {
+  DemoDataOptions o;
+  o.episodes = 4;
+  o.steps = 10;
+  return make_demo_data(o);
+}
+
+TrainRunConfig stable_config(const std::string& out, int64_t epochs) {
+  TrainRunConfig c;
+  c.algorithm = "stable_bc";
+  c.hidden = {16, 16};
+  c.seed = 3;
+  c.trainer.epochs = epochs;
+  c.trainer.lr = 1e-3;
+  c.trainer.log_every = 0;
+  c.out_dir = out;
+  return c;
+}
+
+std::vector<torch::Tensor> weights(const models::Policy& p) {
+  std::vector<torch::Tensor> w;
+  for (const auto& t : p->parameters()) w.push_back(t.detach().clone());
+  return w;
+}
+
+bool identical(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!torch::equal(a[i], b[i])) return false;
+  return true;
+}
+
+TEST(Trainer, LossDecreasesOnDemoData) {
+  TempDir dir;
+  const auto r = run_training(stable_config(dir.path(), 40), small_data(), nullptr);
+  ASSERT_EQ(r.history.size(), 40u);
+  EXPECT_LT(r.history.back().mse, 0.5 * r.history.front().mse);
+  for (const char* f : {"policy.pt", "checkpoint.pt", "config.json", "loss_curve.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
+}
+
+TEST(Trainer, SameSeedSameWeightsBitForBit) {
+  TempDir a, b, c;
+  const auto data = small_data();
+  const auto ra = run_training(stable_config(a.path(), 8), data, nullptr);
+  const auto rb = run_training(stable_config(b.path(), 8), data, nullptr);
+  EXPECT_TRUE(identical(weights(ra.policy), weights(rb.policy)));
+  auto other = stable_config(c.path(), 8);
+  other.seed = 4;
+  EXPECT_FALSE(identical(weights(ra.policy), weights(run_training(other, data, nullptr).policy)));
+}
+
+TEST(Trainer, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
+  TempDir full, part;
+  const auto data = small_data();
+  const auto uninterrupted = run_training(stable_config(full.path(), 10), data, nullptr);
+  // "Interrupted" after 4 epochs: the checkpoint of a 4-epoch run, then resumed to 10.
+  run_training(stable_config(part.path(), 4), data, nullptr);
+  auto resumed_cfg = stable_config(part.path(), 10);
+  resumed_cfg.resume = true;
+  const auto resumed = run_training(resumed_cfg, data, nullptr);
+  EXPECT_TRUE(identical(weights(uninterrupted.policy), weights(resumed.policy)));
+  ASSERT_EQ(resumed.history.size(), 10u);
+  EXPECT_EQ(resumed.history[9].total, uninterrupted.history[9].total);
+}
+
+TEST(Trainer, CheckpointOfAnotherConfigurationIsRefused) {
+  TempDir dir;
+  const auto data = small_data();
+  run_training(stable_config(dir.path(), 2), data, nullptr);
+  auto other = stable_config(dir.path(), 4);
+  other.trainer.lr = 5e-4;
+  other.resume = true;
+  EXPECT_THROW_WITH(run_training(other, data, nullptr), InputError, "another configuration");
+}
+
+TEST(Trainer, NonFiniteLossIsAClearError) {
+  TempDir dir;
+  auto data = small_data();
+  data.u[3][0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW_WITH(run_training(stable_config(dir.path(), 2), data, nullptr), TrainingDiverged,
+                    "non-finite", "epoch 1");
+}
+
+TEST(Trainer, DefaultBatchIsTenthOfTheData) {
+  models::Policy p(models::PolicyOptions(2, 2, 2));
+  dynamics::SingleIntegrator dyn(2);
+  Trainer t(p, &dyn, {}, nullptr);
+  EXPECT_EQ(t.resolved_batch_size(200), 20);
+  EXPECT_EQ(t.resolved_batch_size(5), 1);
+}
+
+TEST(Trainer, UnknownAlgorithmIsAnInputError) {
+  TempDir dir;
+  auto c = stable_config(dir.path(), 1);
+  c.algorithm = "gail";
+  EXPECT_THROW_WITH(run_training(c, small_data(), nullptr), InputError, "unknown algorithm 'gail'");
+}
+
+}  // namespace
+}  // namespace stablebc::training

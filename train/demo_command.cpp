@@ -1,0 +1,69 @@
+// `stablebc demo`: the README's no-argument main job until the paper's tasks
+// land: make a small reaching dataset, train BC and Stable-BC on it, print the
+// loss curves and the local stability of both policies.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <iostream>
+#include <memory>
+
+#include "datasets/csv_format.h"
+#include "models/torchscript_export.h"
+#include "src/cli/commands.h"
+#include "src/dynamics/dynamics.h"
+#include "src/training/demo_data.h"
+#include "src/training/stability_report.h"
+#include "src/training/train_run.h"
+
+namespace stablebc::cli {
+namespace {
+
+struct DemoArgs {
+  std::string out = "results/demo";
+  int64_t episodes = 10;
+  int64_t epochs = 500;
+  uint64_t seed = 0;
+};
+
+void run_demo(const DemoArgs& a) {
+  training::DemoDataOptions data_opt;
+  data_opt.episodes = a.episodes;
+  data_opt.seed = a.seed;
+  const auto data = training::make_demo_data(data_opt);
+  const std::string data_path = a.out + "/demos.csv";
+  datasets::save_csv(data, data_path);
+  std::cout << fmt::format("demo: {} demonstrations of a 2-D point reaching a goal ({} rows) -> {}\n",
+                           a.episodes, data.size(), data_path);
+  for (const std::string alg : {"bc", "stable_bc"}) {
+    training::TrainRunConfig c;
+    c.task = "demo";
+    c.algorithm = alg;
+    c.seed = a.seed;
+    c.trainer.epochs = a.epochs;
+    c.trainer.lr = 1e-3;
+    c.trainer.log_every = a.epochs / 10 > 0 ? a.epochs / 10 : 1;
+    c.out_dir = a.out + "/" + alg;
+    std::cout << fmt::format("\n== {} ==\n", alg);
+    const auto result = training::run_training(c, data, &std::cout);
+    models::ExportedPolicy exported(result.policy_path);
+    const loss::PolicyFn fn = [&exported](const torch::Tensor& s) { return exported.forward(s); };
+    const auto dyn = dynamics::make_dynamics(c.dynamics, data.nx());
+    std::cout << fmt::format("wrote {}; local stability on the demonstrations:\n", result.policy_path)
+              << training::report_table(training::stability_report(fn, *dyn, data));
+  }
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app) {
+  auto a = std::make_shared<DemoArgs>();
+  auto* cmd = app.add_subcommand("demo", "Train BC and Stable-BC on a small built-in dataset");
+  cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
+  cmd->add_option("--demos", a->episodes, "Demonstrations")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--epochs", a->epochs, "Training epochs")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
+  cmd->callback([a] { run_demo(*a); });
+}
+
+}  // namespace stablebc::cli
