@@ -16,6 +16,7 @@ find_package(OpenMP REQUIRED)
 
 # ---- core library: datasets, dynamics, loss, models, training --------------
 add_library(stablebc_core STATIC
+  src/common/allocator.cpp
   src/common/atomic_file.cpp
   src/common/error.cpp
   datasets/dataset.cpp

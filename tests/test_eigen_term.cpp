@@ -60,7 +60,8 @@ TEST(EigenTerm, ComplexPairWithPositiveRealPart) {
 TEST(EigenTerm, GradientMatchesFiniteDifferences2x2And6x6) {
   auto gen = models::make_generator(11);
   for (int64_t n : {2, 6}) {
-    auto a = torch::randn({4, n, n}, gen, torch::kFloat64) + 0.3 * torch::eye(n, torch::kFloat64);
+    // 16 samples: stable ones, fully unstable ones (trace path) and mixed ones (eigvals).
+    auto a = torch::randn({16, n, n}, gen, torch::kFloat64) + 0.3 * torch::eye(n, torch::kFloat64);
     const auto r = evaluate(a);
     ASSERT_GT(r.term.unstable_samples, 0) << "n = " << n;
     EXPECT_NEAR(r.value, value_of(a), 1e-12 * (1 + r.value));
@@ -84,21 +85,35 @@ TEST(EigenTerm, SixBySixWithKnownEigenvalues) {
   EXPECT_TRUE(all_close(r.grad, expected, 1e-9));
 }
 
-TEST(EigenTerm, DefectiveMatricesAreLeftOutWithFiniteGradient) {
-  // A Jordan block: eigenvalue 1 twice, one eigenvector; the eigenvalue gradient is infinite.
+TEST(EigenTerm, FullyUnstableDefectiveMatricesUseTheTrace) {
+  // Jordan blocks with an unstable eigenvalue: every eigenvalue is unstable, so
+  // the term is tr(A) with gradient I, finite although A is defective.
   auto jordan2 = m2(1.0, 1.0, 0.0, 1.0);
   auto jordan6 = (torch::eye(6, torch::kFloat64) * 0.5 + torch::diag(torch::ones({5}, torch::kFloat64), 1))
                      .unsqueeze(0);
   for (const auto& a : {jordan2, jordan6}) {
-    auto batch = torch::cat({a.expand({1, a.size(1), a.size(1)}),
-                             torch::diag_embed(torch::arange(1, a.size(1) + 1, torch::kFloat64).unsqueeze(0))});
-    const auto r = evaluate(batch);
-    EXPECT_EQ(r.term.skipped_defective, 1);
-    EXPECT_EQ(r.term.unstable_samples, 2);
-    EXPECT_TRUE(torch::isfinite(r.grad).all().item<bool>());
-    const double n = static_cast<double>(a.size(1));
-    EXPECT_NEAR(r.value, n * (n + 1) / 2, 1e-12);  // only the diagonal sample diag(1..n)
+    const auto r = evaluate(a);
+    const int64_t n = a.size(1);
+    EXPECT_EQ(r.term.skipped_defective, 0);
+    EXPECT_EQ(r.term.positive_eigs, n);
+    EXPECT_NEAR(r.value, a[0].trace().item<double>(), 1e-12);
+    EXPECT_TRUE(all_close(r.grad, torch::eye(n, torch::kFloat64).unsqueeze(0), 0.0));
   }
+}
+
+TEST(EigenTerm, MixedDefectiveSixBySixIsLeftOut) {
+  // A Jordan block at +0.5 beside stable eigenvalues -1..-4: the unstable pair
+  // is defective and its eigenvalue gradient is unbounded; the sample is left
+  // out, the diagonal sample beside it still counts.
+  auto a = torch::diag(torch::tensor({0.5, 0.5, -1.0, -2.0, -3.0, -4.0}, torch::kFloat64));
+  a[0][1] = 1.0;
+  auto other = torch::diag(torch::tensor({0.25, -1.0, -2.0, -3.0, -4.0, -5.0}, torch::kFloat64));
+  const auto r = evaluate(torch::stack({a, other}));
+  EXPECT_EQ(r.term.skipped_defective, 1);
+  EXPECT_EQ(r.term.unstable_samples, 2);
+  EXPECT_NEAR(r.value, 0.25, 1e-12);
+  EXPECT_TRUE(torch::isfinite(r.grad).all().item<bool>());
+  EXPECT_EQ(r.grad[0].abs().sum().item<double>(), 0.0);
 }
 
 TEST(EigenTerm, NearlyDefectiveMatrixIsFilteredBeforeItsGradientExplodes) {

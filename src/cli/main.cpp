@@ -8,6 +8,7 @@
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
+#include "src/common/allocator.h"
 #include "src/common/error.h"
 
 namespace {
@@ -22,6 +23,7 @@ std::string first_line(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  stablebc::tune_allocator();
   CLI::App app{"stablebc: behavior cloning with the Stable-BC loss (Mehta et al., RA-L 2025)",
                "stablebc"};
   app.require_subcommand(1);

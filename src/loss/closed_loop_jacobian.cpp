@@ -27,7 +27,12 @@ ClosedLoopJacobian closed_loop_jacobian(const PolicyFn& policy, const dynamics::
   auto closed = dyn.f(x, u);
   if (include_environment)
     closed = torch::cat({closed, dyn.g(x, stacked.narrow(1, nx, ny), u)}, /*dim=*/1);
-  auto seed = torch::eye(n_out, state.options()).repeat_interleave(batch, /*dim=*/0);
+  // seed [n_out * B, n_out]: ones in column k of block k (built in place: one op).
+  auto seed = torch::zeros({n_out * batch, n_out}, state.options().dtype(torch::kFloat64));
+  double* p = seed.data_ptr<double>();
+  for (int64_t k = 0; k < n_out; ++k)
+    for (int64_t b = 0; b < batch; ++b) p[(k * batch + b) * n_out + k] = 1.0;
+  seed = seed.to(closed.scalar_type());
   auto rows = torch::autograd::grad({closed}, {stacked}, {seed}, /*retain_graph=*/true,
                                     /*create_graph=*/create_graph)[0];
   // rows [n_out * B, ns]: block k is d F_k / d s for every sample.

@@ -2,56 +2,112 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
+#include <complex>
 #include <limits>
+#include <vector>
 
 namespace stablebc::loss {
 namespace {
 
-// Per-sample screening quantities, computed without gradient.
-struct Screen {
-  torch::Tensor positive;  // [B] long: eigenvalues with Re > 0
-  torch::Tensor gap;       // [B] smallest distance between two eigenvalues
-  torch::Tensor scale;     // [B] 1 + largest |eig|
+// Screening of one sample, computed without gradient in plain C++ (the
+// matrices are tiny; a few dozen tensor ops here would cost more than the
+// eigendecomposition itself).
+struct SampleScreen {
+  bool finite = true;
+  int64_t positive = 0;  // eigenvalues with Re > 0
+  double gap = 0;        // smallest distance between two eigenvalues
+  double scale = 1;      // 1 + largest |eig|
 };
 
-// 2x2 in closed form: eig = tr/2 +- sqrt(disc), disc = ((a-d)/2)^2 + bc.
-Screen screen_2x2(const torch::Tensor& a) {
-  using torch::indexing::Slice;
-  auto a00 = a.select(1, 0).select(1, 0), a01 = a.select(1, 0).select(1, 1);
-  auto a10 = a.select(1, 1).select(1, 0), a11 = a.select(1, 1).select(1, 1);
-  auto half_tr = 0.5 * (a00 + a11);
-  auto half_diff = 0.5 * (a00 - a11);
-  auto disc = half_diff * half_diff + a01 * a10;
-  auto root = disc.abs().sqrt();
-  auto real_pair = disc >= 0;
-  // Real pair: half_tr +- root; complex pair: both have real part half_tr.
-  auto hi = torch::where(real_pair, half_tr + root, half_tr);
-  auto lo = torch::where(real_pair, half_tr - root, half_tr);
-  auto positive = (hi > 0).to(torch::kLong) + (lo > 0).to(torch::kLong);
-  auto modulus = torch::where(real_pair, half_tr.abs() + root, (half_tr * half_tr + disc.abs()).sqrt());
-  return {positive, 2.0 * root, 1.0 + modulus};
+// 2x2 in closed form: eig = tr/2 +- sqrt(disc), disc = ((a - d)/2)^2 + bc.
+SampleScreen screen_2x2(const double* m) {
+  SampleScreen s;
+  const double half_tr = 0.5 * (m[0] + m[3]);
+  const double half_diff = 0.5 * (m[0] - m[3]);
+  const double disc = half_diff * half_diff + m[1] * m[2];
+  const double root = std::sqrt(std::fabs(disc));
+  if (disc >= 0) {  // real pair half_tr +- root
+    s.positive = (half_tr + root > 0) + (half_tr - root > 0);
+    s.scale = 1.0 + std::fabs(half_tr) + root;
+  } else {  // complex pair with real part half_tr
+    s.positive = half_tr > 0 ? 2 : 0;
+    s.scale = 1.0 + std::sqrt(half_tr * half_tr + root * root);
+  }
+  s.gap = 2.0 * root;
+  return s;
 }
 
-Screen screen_general(const torch::Tensor& a) {
-  auto eig = torch::linalg::eigvals(a);  // complex [B, n]
-  auto re = torch::real(eig);
-  auto positive = (re > 0).sum(-1);
-  const int64_t n = a.size(1);
-  auto diff = (eig.unsqueeze(2) - eig.unsqueeze(1)).abs();  // [B, n, n]
-  auto inf = std::numeric_limits<double>::infinity();
-  diff = diff + torch::diag(torch::full({n}, inf, diff.options()));
-  auto gap = diff.flatten(1).amin(1);
-  return {positive, gap, 1.0 + eig.abs().amax(-1)};
+SampleScreen screen_eigenvalues(const std::complex<double>* eig, int64_t n) {
+  SampleScreen s;
+  s.gap = std::numeric_limits<double>::infinity();
+  double largest = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    s.positive += eig[i].real() > 0;
+    largest = std::max(largest, std::abs(eig[i]));
+    for (int64_t j = i + 1; j < n; ++j) s.gap = std::min(s.gap, std::abs(eig[i] - eig[j]));
+  }
+  s.scale = 1.0 + largest;
+  return s;
+}
+
+std::vector<SampleScreen> screen(const torch::Tensor& a) {
+  torch::NoGradGuard no_grad;
+  const int64_t batch = a.size(0), n = a.size(1);
+  auto ad = a.detach().to(torch::kFloat64).contiguous();
+  const double* p = ad.data_ptr<double>();
+  std::vector<SampleScreen> out(static_cast<size_t>(batch));
+  std::vector<int64_t> general;  // finite samples that need LAPACK
+  for (int64_t b = 0; b < batch; ++b) {
+    const double* m = p + b * n * n;
+    out[b].finite = std::all_of(m, m + n * n, [](double v) { return std::isfinite(v); });
+    if (!out[b].finite) continue;
+    if (n == 2) out[b] = screen_2x2(m);
+    else general.push_back(b);
+  }
+  if (!general.empty()) {
+    // eigvals on a NaN input can crash LAPACK: only finite samples get here.
+    auto idx = torch::from_blob(general.data(), {static_cast<int64_t>(general.size())}, torch::kLong);
+    auto eig = torch::linalg::eigvals(ad.index_select(0, idx)).contiguous();
+    const auto* e = reinterpret_cast<const std::complex<double>*>(eig.data_ptr<c10::complex<double>>());
+    for (size_t k = 0; k < general.size(); ++k) out[general[k]] = screen_eigenvalues(e + k * n, n);
+  }
+  return out;
+}
+
+template <typename T>
+int64_t count_nonfinite_samples(const T* g, int64_t batch, int64_t per_sample, std::vector<char>& bad) {
+  int64_t count = 0;
+  for (int64_t b = 0; b < batch; ++b) {
+    const T* m = g + b * per_sample;
+    bad[b] = !std::all_of(m, m + per_sample, [](T v) { return std::isfinite(v); });
+    count += bad[b];
+  }
+  return count;
 }
 
 }  // namespace
 
 torch::Tensor zero_nonfinite_samples(const torch::Tensor& grad, int64_t* zeroed) {
-  auto finite = torch::isfinite(grad).flatten(1).all(1);
-  const int64_t bad = finite.numel() - finite.sum().item<int64_t>();
-  if (bad == 0) return grad;
-  *zeroed += bad;
-  return torch::where(finite.view({-1, 1, 1}), grad, torch::zeros({}, grad.options()));
+  const int64_t batch = grad.size(0);
+  if (batch == 0) return grad;
+  auto g = grad.contiguous();
+  const int64_t per_sample = g.numel() / batch;
+  std::vector<char> bad(static_cast<size_t>(batch));
+  int64_t count = 0;
+  if (g.scalar_type() == torch::kFloat32)
+    count = count_nonfinite_samples(g.data_ptr<float>(), batch, per_sample, bad);
+  else if (g.scalar_type() == torch::kFloat64)
+    count = count_nonfinite_samples(g.data_ptr<double>(), batch, per_sample, bad);
+  else
+    TORCH_CHECK(false, "zero_nonfinite_samples: expected float32 or float64, got ", g.scalar_type());
+  if (count == 0) return grad;
+  *zeroed += count;
+  g = g.clone();
+  for (int64_t b = 0; b < batch; ++b)
+    if (bad[b]) g[b].zero_();
+  return g;
 }
 
 EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
@@ -64,37 +120,49 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
   const double tol = options.defect_tol >= 0.0 ? options.defect_tol
                      : a.scalar_type() == torch::kFloat64 ? 1e-6
                                                           : 1e-3;
-  torch::Tensor keep;
-  {
-    torch::NoGradGuard no_grad;
-    auto ad = a.detach();
-    auto finite = torch::isfinite(ad).flatten(1).all(1);
-    // eigvals on a NaN input can crash LAPACK: screen a copy with those samples zeroed.
-    auto safe = torch::where(finite.view({batch, 1, 1}), ad, torch::zeros({}, ad.options()));
-    const Screen s = a.size(1) == 2 ? screen_2x2(safe) : screen_general(safe);
-    auto unstable = finite & (s.positive > 0);
-    auto defective = unstable & (s.gap < tol * s.scale);
-    keep = unstable & defective.logical_not();
-    auto counts = torch::stack({torch::where(finite, s.positive, torch::zeros_like(s.positive)).sum(),
-                                unstable.sum(), finite.logical_not().sum(), defective.sum()})
-                      .to(torch::kLong)
-                      .contiguous();
-    const int64_t* c = counts.data_ptr<int64_t>();
-    out.positive_eigs = c[0];
-    out.unstable_samples = c[1];
-    out.skipped_nonfinite = c[2];
-    out.skipped_defective = c[3];
+  // Samples whose eigenvalues all have Re > 0 contribute sum_i Re eig_i = tr(A)
+  // exactly: no eigendecomposition, and a gradient (the identity) that stays
+  // finite however close the eigenvalues are. Only samples with eigenvalues on
+  // both sides of the imaginary axis need the differentiable eigvals.
+  std::vector<int64_t> mixed, all_unstable;
+  const int64_t n = a.size(1);
+  const auto screened = screen(a);
+  for (int64_t b = 0; b < batch; ++b) {
+    const auto& s = screened[b];
+    if (!s.finite) {
+      ++out.skipped_nonfinite;
+      continue;
+    }
+    out.positive_eigs += s.positive;
+    if (s.positive == 0) continue;
+    ++out.unstable_samples;
+    if (s.positive == n) all_unstable.push_back(b);
+    else if (s.gap < tol * s.scale) ++out.skipped_defective;
+    else mixed.push_back(b);
   }
-  if (out.unstable_samples - out.skipped_defective == 0) return out;
+  if (mixed.empty() && all_unstable.empty()) return out;
 
-  auto rows = keep.nonzero().squeeze(1);
-  auto unstable_a = a.index_select(0, rows);
-  if (unstable_a.requires_grad()) {
-    auto zeroed = out.zeroed_gradients;
-    unstable_a.register_hook(
-        [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
+  // Selects rows of `a`; a view when every sample is selected, so that the
+  // backward hook below never lands on the caller's tensor.
+  auto rows_of = [&](std::vector<int64_t>& rows) {
+    if (static_cast<int64_t>(rows.size()) == batch) return a.view(a.sizes());
+    // cloned: the backward of index_select keeps the index beyond this call
+    auto idx = torch::from_blob(rows.data(), {static_cast<int64_t>(rows.size())}, torch::kLong);
+    return a.index_select(0, idx.clone());
+  };
+  torch::Tensor value;
+  if (!all_unstable.empty())
+    value = rows_of(all_unstable).diagonal(0, -2, -1).sum();
+  if (!mixed.empty()) {
+    auto mixed_a = rows_of(mixed);
+    if (mixed_a.requires_grad()) {
+      auto zeroed = out.zeroed_gradients;
+      mixed_a.register_hook(
+          [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
+    }
+    auto eig_part = torch::relu(torch::real(torch::linalg::eigvals(mixed_a))).sum();
+    value = value.defined() ? value + eig_part : eig_part;
   }
-  auto value = torch::relu(torch::real(torch::linalg::eigvals(unstable_a))).sum();
   if (options.reduction == Reduction::kMean) value = value / static_cast<double>(batch);
   out.value = value;
   return out;

@@ -26,7 +26,8 @@ struct EigenTerm {
   int64_t positive_eigs = 0;        // eigenvalues with Re > 0, over the batch
   int64_t unstable_samples = 0;     // samples with at least one such eigenvalue
   int64_t skipped_nonfinite = 0;    // samples whose A has NaN or inf entries
-  int64_t skipped_defective = 0;    // unstable samples with nearly coincident eigenvalues
+  int64_t skipped_defective = 0;    // samples with stable and unstable eigenvalues, two of
+                                    // them nearly coincident
   // Filled during backward: samples whose gradient came out non-finite and was
   // replaced by zero (a last line of defence behind the two filters above).
   std::shared_ptr<int64_t> zeroed_gradients = std::make_shared<int64_t>(0);
@@ -37,8 +38,9 @@ struct EigenTerm {
 torch::Tensor zero_nonfinite_samples(const torch::Tensor& grad, int64_t* zeroed);
 
 // a [B, n, n]. Only the unstable samples contribute to the value and the
-// gradient (ReLU is zero elsewhere), so only they go through the
-// differentiable eigendecomposition.
+// gradient (ReLU is zero elsewhere). Of those, samples with every eigenvalue
+// unstable contribute tr(A) (the sum of all eigenvalues, exactly); the rest go
+// through the differentiable torch::linalg::eigvals.
 EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options = {});
 
 }  // namespace stablebc::loss
