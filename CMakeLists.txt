@@ -13,6 +13,8 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 
 # ---- core library: datasets, dynamics, loss, models, training --------------
 add_library(stablebc_core STATIC
@@ -36,11 +38,22 @@ add_library(stablebc_core STATIC
   src/training/demo_data.cpp
   src/training/stability_report.cpp
   src/training/train_run.cpp
+  src/envs/intersection.cpp
+  src/experts/boltzmann_expert.cpp
+  src/augment/ccil.cpp
+  src/tasks/task.cpp
+  src/tasks/intersection_task.cpp
+  src/stats/summary.cpp
+  src/plot/gnuplot.cpp
+  src/experiments/run_record.cpp
+  src/experiments/reproduce.cpp
+  src/experiments/summary_report.cpp
 )
 target_include_directories(stablebc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(stablebc_core PUBLIC cxx_std_17)
 target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
-                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Boost::headers
+                      Threads::Threads)
 stablebc_set_warnings(stablebc_core)
 
 # ---- the stablebc command line ----------------------------------------------
@@ -50,10 +63,15 @@ add_executable(stablebc
   train/train_command.cpp
   train/import_command.cpp
   train/demo_command.cpp
+  train/collect_command.cpp
   eval/predict_command.cpp
   eval/inspect_command.cpp
+  eval/eval_command.cpp
+  eval/reproduce_command.cpp
 )
 target_link_libraries(stablebc PRIVATE stablebc_core CLI11::CLI11)
+# Where the shipped reference data (the paper's published curves) lives.
+target_compile_definitions(stablebc PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 stablebc_set_warnings(stablebc)
 
 # ---- speed (Google Benchmark), not a test -----------------------------------

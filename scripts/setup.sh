@@ -26,9 +26,10 @@ export DEBIAN_FRONTEND=noninteractive
 #   nlohmann-json3-dev                configs, run records, JSON importer
 #   gnuplot-nox                       PNG figures
 #   python3-torch                     checks that exported TorchScript loads in Python
+#   libboost-dev                      Boost.Math t and F distributions for the paired tests
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
-  libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch"
+  libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev"
 
 missing=""
 for p in $PACKAGES; do

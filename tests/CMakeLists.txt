@@ -11,6 +11,10 @@ add_executable(stablebc_tests
   test_golden_loss.cpp
   test_trainer.cpp
   test_torchscript_export.cpp
+  test_intersection.cpp
+  test_ccil.cpp
+  test_stats.cpp
+  test_reproduce.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(stablebc_tests PRIVATE

@@ -28,9 +28,12 @@ int main(int argc, char** argv) {
                "stablebc"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "stablebc 0.1.0");
+  stablebc::cli::add_collect_command(app);
   stablebc::cli::add_train_command(app);
   stablebc::cli::add_predict_command(app);
   stablebc::cli::add_inspect_command(app);
+  stablebc::cli::add_eval_command(app);
+  stablebc::cli::add_reproduce_command(app);
   stablebc::cli::add_import_command(app);
   stablebc::cli::add_demo_command(app);
   try {

@@ -4,17 +4,10 @@
 
 #include <cmath>
 
+#include "src/common/normal.h"
 #include "src/common/random.h"
 
 namespace stablebc::training {
-namespace {
-
-double normal(std::mt19937_64& rng) {  // Box-Muller, independent of <random>'s distributions
-  const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
-}
-
-}  // namespace
 
 datasets::Dataset make_demo_data(const DemoDataOptions& o) {
   auto rng = make_rng(o.seed, /*stream=*/0xde30);
@@ -31,8 +24,8 @@ datasets::Dataset make_demo_data(const DemoDataOptions& o) {
       double ux = gx - px, uy = gy - py;
       const double norm = std::hypot(ux, uy);
       if (norm > 1.0) ux /= norm, uy /= norm;
-      ux += o.noise * normal(rng);
-      uy += o.noise * normal(rng);
+      ux += o.noise * standard_normal(rng);
+      uy += o.noise * standard_normal(rng);
       xa[r][0] = px, xa[r][1] = py, ya[r][0] = gx, ya[r][1] = gy, ua[r][0] = ux, ua[r][1] = uy;
       episode[r] = e;
       t[r] = k;

@@ -39,7 +39,8 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
   const auto& t = c.trainer;
   nlohmann::json j = {
       {"task", c.task},
-      {"algorithm", c.algorithm},
+      {"algorithm", c.algorithm_label.empty() ? c.algorithm : c.algorithm_label},
+      {"loss", c.algorithm},
       {"loss_form", loss::to_string(t.loss.form)},
       {"dynamics", c.dynamics},
       {"hidden", c.hidden},
@@ -97,7 +98,8 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std
   ensure_directory(c.out_dir);
   c.trainer.seed = c.seed;
   c.trainer.checkpoint_path = c.out_dir + "/checkpoint.pt";
-  if (c.trainer.label == "train") c.trainer.label = c.algorithm;
+  const std::string label = c.algorithm_label.empty() ? c.algorithm : c.algorithm_label;
+  if (c.trainer.label == "train") c.trainer.label = label;
   Trainer trainer(policy, dyn.get(), c.trainer, log);
   const int64_t batch = trainer.resolved_batch_size(split.train.size());
   write_text_atomically(c.out_dir + "/config.json",
@@ -106,7 +108,7 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std
   result.history = trainer.fit(split.train, split.validation, c.resume);
   write_text_atomically(c.out_dir + "/loss_curve.csv", history_csv(result.history));
   result.policy_path = c.out_dir + "/policy.pt";
-  models::export_policy(policy, {c.algorithm, c.dynamics, c.task}, result.policy_path);
+  models::export_policy(policy, {label, c.dynamics, c.task}, result.policy_path);
   result.policy = policy;
   return result;
 }

@@ -22,7 +22,8 @@ std::string to_string(InputNormalization n);
 
 struct TrainRunConfig {
   std::string task = "generic";             // recorded in the exported policy
-  std::string algorithm = "bc";             // bc | stable_bc
+  std::string algorithm = "bc";             // bc | stable_bc: the loss
+  std::string algorithm_label;              // recorded name (e.g. ccil); empty: algorithm
   bool model_based = false;                 // Stable-BC form (paper Eq. 7 instead of Eq. 11)
   std::string dynamics = "single_integrator";
   std::vector<int64_t> hidden = {64, 64};   // hidden layer widths

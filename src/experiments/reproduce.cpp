@@ -1,0 +1,217 @@
+#include "src/experiments/reproduce.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <thread>
+
+#include "datasets/csv_format.h"
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "src/experiments/summary_report.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::string format_duration(double seconds) {
+  const auto s = static_cast<int64_t>(seconds + 0.5);
+  return s < 60 ? fmt::format("{}s", s) : fmt::format("{}m{:02d}s", s / 60, s % 60);
+}
+
+uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of a combined with b
+  uint64_t z = a * 0x9e3779b97f4a7c15ull + b + 0x632be59bd9b4e019ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// The folder belongs to one task: refuse to mix results of two tasks.
+void claim_folder(const std::string& out, const std::string& task) {
+  const std::string marker = out + "/experiment.json";
+  if (fs::exists(marker)) {
+    std::ifstream in(marker);
+    std::string owner;
+    try {
+      owner = nlohmann::json::parse(in).at("task").get<std::string>();
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(marker + ": unreadable experiment marker; is " + out + " a results folder?");
+    }
+    if (owner != task)
+      throw InputError(out + " holds results of task '" + owner + "', not '" + task +
+                       "'; choose another --out");
+    return;
+  }
+  if (fs::exists(out) && !fs::is_empty(out))
+    throw InputError(out + " exists and is not a stablebc results folder; choose another --out");
+  ensure_directory(out);
+  write_text_atomically(marker, nlohmann::json{{"task", task}}.dump(2) + "\n");
+}
+
+std::string record_path(const std::string& out, const RunKey& k) {
+  return fmt::format("{}/runs/{}/demos{}_rep{}.json", out, k.algorithm, k.demos, k.rep);
+}
+
+datasets::Dataset demonstrations(const tasks::Task& task, const std::string& out, int64_t demos,
+                                 int64_t rep, uint64_t seed, double* seconds) {
+  const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", out, demos, rep);
+  const auto start = Clock::now();
+  if (fs::exists(path)) {
+    datasets::CsvLoadOptions load;
+    load.expect_nx = task.nx();
+    load.expect_ny = task.ny();
+    load.expect_nu = task.nu();
+    auto d = datasets::load_csv(path, load);
+    *seconds = seconds_since(start);
+    return d;
+  }
+  auto d = task.collect(demos, seed, nullptr);
+  datasets::save_csv(d, path);  // atomic: two jobs writing the same file is harmless
+  *seconds = seconds_since(start);
+  return d;
+}
+
+RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key) {
+  RunRecord r;
+  r.task = task.name();
+  r.key = key;
+  r.data_seed = data_seed(o.seed, key.demos, key.rep);
+  r.train_seed = train_seed(o.seed, key.rep);
+  r.eval_seed = eval_seed(o.seed, key.rep);
+  const auto demos = demonstrations(task, o.out_dir, key.demos, key.rep, r.data_seed, &r.collect_seconds);
+
+  auto config = task.train_config(key.algorithm);
+  config.seed = r.train_seed;
+  if (o.epochs > 0) config.trainer.epochs = o.epochs;
+  config.trainer.log_every = 0;
+  config.trainer.checkpoint_every = std::max<int64_t>(1, config.trainer.epochs / 8);
+  config.out_dir = fmt::format("{}/runs/{}/demos{}_rep{}", o.out_dir, key.algorithm, key.demos, key.rep);
+  config.resume = true;  // an interrupted training continues from its checkpoint
+  const auto train_start = Clock::now();
+  const auto data = task.training_data(key.algorithm, demos, r.data_seed ^ 0xa5a5);
+  const auto trained = training::run_training(config, data, nullptr);
+  r.train_seconds = seconds_since(train_start);
+  r.train_rows = data.size();
+  r.final_loss = trained.history.back().total;
+  std::ifstream cfg(config.out_dir + "/config.json");
+  r.config_json = nlohmann::json::parse(cfg).dump();
+
+  const auto eval_start = Clock::now();
+  models::ExportedPolicy policy(trained.policy_path);
+  for (int test : task.test_cases()) {
+    tasks::EvalOptions eo;
+    eo.test_case = test;
+    eo.rollouts = o.rollouts;
+    eo.seed = r.eval_seed;
+    const auto res = task.evaluate(policy, eo);
+    r.tests[test] = {res.mean, res.sem, static_cast<int64_t>(res.scores.size()), res.scores};
+  }
+  r.eval_seconds = seconds_since(eval_start);
+  return r;
+}
+
+}  // namespace
+
+uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep) {
+  return mix(mix(base, 0xda7a), static_cast<uint64_t>(demos) * 1000 + static_cast<uint64_t>(rep));
+}
+uint64_t train_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0x7a1), static_cast<uint64_t>(rep)); }
+uint64_t eval_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0xe7a1), static_cast<uint64_t>(rep)); }
+
+std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
+  ReproduceOptions o = o_in;
+  if (o.algorithms.empty()) o.algorithms = task.algorithms();
+  for (const auto& a : o.algorithms) task.check_algorithm(a);
+  if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
+  claim_folder(o.out_dir, task.name());
+
+  // Every run, the finished ones read back (a corrupt record stops the run with its name).
+  std::vector<RunKey> todo;
+  std::vector<RunRecord> records;
+  for (int64_t demos : o.demos)
+    for (int64_t rep = 0; rep < o.reps; ++rep)
+      for (const auto& alg : o.algorithms) {
+        RunKey key{alg, demos, rep};
+        const auto path = record_path(o.out_dir, key);
+        if (fs::exists(path)) records.push_back(load_record(path, task.name(), key));
+        else todo.push_back(key);
+      }
+  const size_t total = todo.size() + records.size();
+  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  log << fmt::format("[reproduce] task {}: {} runs ({} already finished, {} to do) in {}, {} parallel jobs\n",
+                     task.name(), total, records.size(), todo.size(), o.out_dir, jobs);
+  log.flush();
+
+  const size_t finished_before = records.size();
+  std::mutex mu;
+  std::atomic<size_t> next{0};
+  size_t done = 0, running = 0;
+  std::exception_ptr failure;
+  const auto start = Clock::now();
+  auto worker = [&] {
+    torch::set_num_threads(1);  // one core per job: the runs are the parallelism
+    while (true) {
+      const size_t i = next++;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (failure || i >= todo.size()) return;
+        ++running;
+      }
+      try {
+        auto record = execute(task, o, todo[i]);
+        save_record(record, record_path(o.out_dir, todo[i]));
+        std::lock_guard<std::mutex> lock(mu);
+        --running;
+        ++done;
+        const double elapsed = seconds_since(start);
+        const double eta = elapsed / static_cast<double>(done) * static_cast<double>(todo.size() - done);
+        std::string metrics;
+        for (const auto& [test, m] : record.tests) metrics += fmt::format(" t{} {:.2f}", test, m.mean);
+        log << fmt::format("[reproduce] {}/{} done, {} running, {} left | {} elapsed, eta {} | {} "
+                           "({:.0f}s):{}\n",
+                           finished_before + done, total, running, todo.size() - done - running,
+                           format_duration(elapsed), format_duration(eta), todo[i].id(),
+                           record.train_seconds + record.eval_seconds, metrics);
+        log.flush();
+        records.push_back(std::move(record));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        --running;
+        if (!failure) failure = std::current_exception();
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(std::max<size_t>(todo.size(), 1))); ++j)
+    threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  const auto rows = summarize(records);
+  write_text_atomically(o.out_dir + "/summary.csv", summary_csv(rows));
+  const std::string markdown = summary_markdown(task, rows, records);
+  write_text_atomically(o.out_dir + "/summary.md", markdown);
+  const std::string figure = o.out_dir + "/figures/" + task.name() + "_vs_demos.png";
+  plot_summary(task, rows, o.paper_curve, figure);
+  log << "\n" << markdown << "\n";
+  log << fmt::format("[reproduce] finished in {}: {}/summary.csv, {}/summary.md, {}\n",
+                     format_duration(seconds_since(start)), o.out_dir, o.out_dir, figure);
+  return records;
+}
+
+}  // namespace stablebc::experiments

@@ -1,0 +1,77 @@
+#include "src/experiments/run_record.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+
+namespace stablebc::experiments {
+
+using nlohmann::json;
+
+std::string RunKey::id() const { return fmt::format("{}/demos{}_rep{}", algorithm, demos, rep); }
+
+void save_record(const RunRecord& r, const std::string& path) {
+  json tests = json::object();
+  for (const auto& [test, m] : r.tests)
+    tests[std::to_string(test)] = {{"mean", m.mean}, {"sem", m.sem}, {"n", m.n}, {"scores", m.scores}};
+  json j = {{"task", r.task},
+            {"algorithm", r.key.algorithm},
+            {"demos", r.key.demos},
+            {"rep", r.key.rep},
+            {"seeds", {{"data", r.data_seed}, {"train", r.train_seed}, {"eval", r.eval_seed}}},
+            {"config", json::parse(r.config_json)},
+            {"timing_seconds",
+             {{"collect", r.collect_seconds}, {"train", r.train_seconds}, {"eval", r.eval_seconds}}},
+            {"train_rows", r.train_rows},
+            {"final_loss", r.final_loss},
+            {"tests", tests}};
+  write_text_atomically(path, j.dump(2) + "\n");
+}
+
+RunRecord load_record(const std::string& path, const std::string& task, const RunKey& expected) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open run record");
+  RunRecord r;
+  try {
+    const json j = json::parse(in);
+    r.task = j.at("task").get<std::string>();
+    r.key.algorithm = j.at("algorithm").get<std::string>();
+    r.key.demos = j.at("demos").get<int64_t>();
+    r.key.rep = j.at("rep").get<int64_t>();
+    r.data_seed = j.at("seeds").at("data").get<uint64_t>();
+    r.train_seed = j.at("seeds").at("train").get<uint64_t>();
+    r.eval_seed = j.at("seeds").at("eval").get<uint64_t>();
+    r.config_json = j.at("config").dump();
+    r.collect_seconds = j.at("timing_seconds").at("collect").get<double>();
+    r.train_seconds = j.at("timing_seconds").at("train").get<double>();
+    r.eval_seconds = j.at("timing_seconds").at("eval").get<double>();
+    r.train_rows = j.at("train_rows").get<int64_t>();
+    r.final_loss = j.at("final_loss").get<double>();
+    for (const auto& [test, m] : j.at("tests").items()) {
+      TestMetrics t;
+      t.mean = m.at("mean").get<double>();
+      t.sem = m.at("sem").get<double>();
+      t.n = m.at("n").get<int64_t>();
+      t.scores = m.at("scores").get<std::vector<double>>();
+      r.tests[std::stoi(test)] = t;
+    }
+  } catch (const json::exception& e) {
+    throw InputError(path + ": corrupt run record (" + e.what() +
+                     "); delete it to run this configuration again");
+  } catch (const std::invalid_argument&) {
+    throw InputError(path + ": corrupt run record (a test key is not a number); delete it to run "
+                            "this configuration again");
+  }
+  if (r.task != task)
+    throw InputError(path + ": run record of task '" + r.task + "', expected '" + task + "'");
+  if (r.key.algorithm != expected.algorithm || r.key.demos != expected.demos || r.key.rep != expected.rep)
+    throw InputError(path + ": run record is for " + r.key.id() + ", expected " + expected.id());
+  if (r.tests.empty()) throw InputError(path + ": corrupt run record (no test results)");
+  return r;
+}
+
+}  // namespace stablebc::experiments

@@ -1,0 +1,183 @@
+#include "src/experiments/summary_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "src/plot/gnuplot.h"
+#include "src/stats/summary.h"
+
+namespace stablebc::experiments {
+namespace {
+
+// (algorithm, demos, test) -> rep -> run mean
+using Table = std::map<std::tuple<std::string, int64_t, int>, std::map<int64_t, double>>;
+
+Table by_cell(const std::vector<RunRecord>& records) {
+  Table t;
+  for (const auto& r : records)
+    for (const auto& [test, m] : r.tests) t[{r.key.algorithm, r.key.demos, test}][r.key.rep] = m.mean;
+  return t;
+}
+
+std::vector<double> values(const std::map<int64_t, double>& by_rep) {
+  std::vector<double> v;
+  for (const auto& [rep, x] : by_rep) v.push_back(x);
+  return v;
+}
+
+// Algorithms in the order the task lists them, then any others.
+std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::vector<SummaryRow>& rows) {
+  std::vector<std::string> out;
+  for (const auto& a : task.algorithms())
+    if (std::any_of(rows.begin(), rows.end(), [&](const SummaryRow& r) { return r.algorithm == a; }))
+      out.push_back(a);
+  return out;
+}
+
+}  // namespace
+
+std::vector<SummaryRow> summarize(const std::vector<RunRecord>& records) {
+  std::vector<SummaryRow> rows;
+  for (const auto& [cell, by_rep] : by_cell(records)) {
+    const auto v = values(by_rep);
+    rows.push_back({std::get<0>(cell), std::get<1>(cell), std::get<2>(cell), stats::mean(v),
+                    stats::sem(v), static_cast<int64_t>(v.size())});
+  }
+  return rows;
+}
+
+std::string summary_csv(const std::vector<SummaryRow>& rows) {
+  std::string s = "alg,demos,test_case,mean,sem,n\n";
+  for (const auto& r : rows)
+    s += fmt::format("{},{},{},{:.6g},{:.6g},{}\n", r.algorithm, r.demos, r.test_case, r.mean, r.sem, r.n);
+  return s;
+}
+
+std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryRow>& rows,
+                             const std::vector<RunRecord>& records) {
+  std::set<int> tests;
+  std::set<int64_t> demos;
+  for (const auto& r : rows) tests.insert(r.test_case), demos.insert(r.demos);
+  const auto algs = ordered_algorithms(task, rows);
+  auto find = [&](const std::string& a, int64_t d, int t) -> const SummaryRow* {
+    for (const auto& r : rows)
+      if (r.algorithm == a && r.demos == d && r.test_case == t) return &r;
+    return nullptr;
+  };
+  std::string s = fmt::format("# {}: {} ({} is better), mean +- SEM over repetitions\n\n", task.name(),
+                              task.metric_name(), task.lower_is_better() ? "lower" : "higher");
+  s += "| algorithm | demos |";
+  for (int t : tests) s += fmt::format(" test {}: {} |", t, task.test_name(t));
+  s += " reps |\n|---|---|";
+  for (size_t i = 0; i < tests.size(); ++i) s += "---|";
+  s += "---|\n";
+  for (const auto& a : algs)
+    for (int64_t d : demos) {
+      int64_t n = 0;
+      s += fmt::format("| {} | {} |", a, d);
+      for (int t : tests) {
+        const auto* r = find(a, d, t);
+        s += r ? fmt::format(" {:.2f} +- {:.2f} |", r->mean, r->sem) : " - |";
+        if (r) n = r->n;
+      }
+      s += fmt::format(" {} |\n", n);
+    }
+
+  // Paired t-tests against BC over the repetitions both have.
+  const auto cells = by_cell(records);
+  std::string tt;
+  for (const auto& a : algs) {
+    if (a == "bc") continue;
+    for (int64_t d : demos)
+      for (int t : tests) {
+        const auto ia = cells.find({a, d, t}), ib = cells.find({"bc", d, t});
+        if (ia == cells.end() || ib == cells.end()) continue;
+        std::vector<double> va, vb;
+        for (const auto& [rep, x] : ia->second)
+          if (ib->second.count(rep)) va.push_back(x), vb.push_back(ib->second.at(rep));
+        if (va.size() < 2) continue;
+        const auto r = stats::paired_t_test(va, vb);
+        tt += fmt::format("| {} - bc | {} | {} | {:+.3f} | {:.2f} | {:.0f} | {:.3g} | {} |\n", a, d, t,
+                          r.mean_diff, r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
+      }
+  }
+  if (!tt.empty())
+    s += "\n## Paired t-tests against BC (over repetitions)\n\n"
+         "| comparison | demos | test | mean difference | t | df | p (two-sided) | p < 0.05 |\n"
+         "|---|---|---|---|---|---|---|---|\n" + tt;
+  return s;
+}
+
+void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
+                  const std::string& paper_curve, const std::string& png_path) {
+  std::set<int> tests;
+  std::set<int64_t> demos;
+  for (const auto& r : rows) tests.insert(r.test_case), demos.insert(r.demos);
+  if (rows.empty()) return;
+  const auto algs = ordered_algorithms(task, rows);
+  const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
+
+  // The published curve: method,test_case,demos,cost ('#' comments).
+  std::map<int, std::string> paper;
+  if (!paper_curve.empty()) {
+    std::ifstream in(paper_curve);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#' || line.rfind("method", 0) == 0) continue;
+      std::stringstream ss(line);
+      std::string method, test, d, cost;
+      std::getline(ss, method, ',');
+      std::getline(ss, test, ',');
+      std::getline(ss, d, ',');
+      std::getline(ss, cost, ',');
+      if (method == "stable_bc" && !test.empty()) paper[std::stoi(test)] += d + " " + cost + "\n";
+    }
+  }
+
+  std::string cmds;
+  for (size_t a = 0; a < algs.size(); ++a)
+    for (int t : tests) {
+      std::string block;
+      for (const auto& r : rows)
+        if (r.algorithm == algs[a] && r.test_case == t)
+          block += fmt::format("{} {} {}\n", r.demos, r.mean, r.sem);
+      cmds += plot::datablock(fmt::format("a{}t{}", a, t), block);
+    }
+  for (const auto& [t, block] : paper) cmds += plot::datablock(fmt::format("paper{}", t), block);
+  std::string xtics;
+  for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
+  cmds += fmt::format("set multiplot layout 1,{} title {}\n", tests.size(),
+                      plot::quoted(fmt::format("{}: {} against demonstrations (mean and SEM band over "
+                                               "repetitions; {} is better)",
+                                               task.name(), task.metric_name(),
+                                               task.lower_is_better() ? "lower" : "higher")));
+  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset key top right\nset xlabel 'demonstrations'\n"
+                      "set ylabel {}\nset style fill transparent solid 0.2 noborder\n",
+                      xtics, plot::quoted(task.metric_name()));
+  const double lo = static_cast<double>(*demos.begin()) * 0.85;
+  const double hi = static_cast<double>(*demos.rbegin()) * 1.15;
+  for (int t : tests) {
+    cmds += fmt::format("set title {}\nset xrange [{}:{}]\nplot ", plot::quoted(fmt::format("test {}: {}", t, task.test_name(t))), lo, hi);
+    std::string series;
+    for (size_t a = 0; a < algs.size(); ++a) {
+      const char* c = colors[a % 6];
+      series += fmt::format("$a{}t{} using 1:($2-$3):($2+$3) with filledcurves lc rgb '{}' notitle, "
+                            "$a{}t{} using 1:2 with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
+                            a, t, c, a, t, c, plot::quoted(algs[a]));
+    }
+    if (paper.count(t))
+      series += fmt::format("$paper{} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Stable-BC (paper)', ", t);
+    series.resize(series.size() - 2);
+    cmds += series + "\n";
+  }
+  cmds += "unset multiplot\n";
+  plot::render_png(png_path, cmds, 420 * static_cast<int>(tests.size()), 420);
+}
+
+}  // namespace stablebc::experiments

@@ -1,0 +1,30 @@
+#include "src/tasks/task.h"
+
+#include <algorithm>
+
+#include "src/common/error.h"
+#include "src/tasks/intersection_task.h"
+
+namespace stablebc::tasks {
+
+void Task::check_algorithm(const std::string& algorithm) const {
+  const auto algs = algorithms();
+  if (std::find(algs.begin(), algs.end(), algorithm) != algs.end()) return;
+  std::string list;
+  for (const auto& a : algs) list += (list.empty() ? "" : ", ") + a;
+  throw UsageError("task " + name() + " has no algorithm '" + algorithm + "' (expected one of: " +
+                   list + ")");
+}
+
+void Task::check_policy(const models::ExportedPolicy& policy) const {
+  policy.expect_dimensions(nx(), ny(), nu());
+}
+
+std::string task_names() { return "intersection"; }
+
+std::unique_ptr<Task> make_task(const std::string& name) {
+  if (name == "intersection") return std::make_unique<IntersectionTask>();
+  throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");
+}
+
+}  // namespace stablebc::tasks

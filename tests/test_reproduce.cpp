@@ -1,0 +1,109 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "src/common/error.h"
+#include "src/experiments/reproduce.h"
+#include "src/experiments/run_record.h"
+#include "src/tasks/intersection_task.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::experiments {
+namespace {
+
+using stablebc::testing::TempDir;
+namespace fs = std::filesystem;
+
+ReproduceOptions tiny(const std::string& out) {
+  ReproduceOptions o;
+  o.demos = {2};
+  o.reps = 2;
+  o.algorithms = {"bc", "stable_bc"};
+  o.jobs = 2;
+  o.out_dir = out;
+  o.rollouts = 3;
+  o.epochs = 3;
+  return o;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
+  TempDir dir;
+  const std::string out = dir.file("exp");
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  const auto records = reproduce(task, tiny(out), log);
+  ASSERT_EQ(records.size(), 4u);
+  EXPECT_TRUE(fs::exists(out + "/runs/stable_bc/demos2_rep1.json"));
+  EXPECT_TRUE(fs::exists(out + "/data/demos2_rep0.csv"));
+  const auto csv = read(out + "/summary.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "alg,demos,test_case,mean,sem,n");
+  EXPECT_NE(csv.find("stable_bc,2,3,"), std::string::npos);
+  EXPECT_NE(read(out + "/summary.md").find("Paired t-tests against BC"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/figures/intersection_vs_demos.png"));
+
+  // A second call finds every run finished and repeats none.
+  const auto stamp = fs::last_write_time(out + "/runs/bc/demos2_rep0.json");
+  std::ostringstream again;
+  const auto second = reproduce(task, tiny(out), again);
+  EXPECT_NE(again.str().find("4 already finished, 0 to do"), std::string::npos) << again.str();
+  EXPECT_EQ(fs::last_write_time(out + "/runs/bc/demos2_rep0.json"), stamp);
+  ASSERT_EQ(second.size(), 4u);
+
+  // Same seeds, same numbers: algorithms share data and test starts per repetition.
+  const auto a = load_record(out + "/runs/bc/demos2_rep0.json", "intersection", {"bc", 2, 0});
+  const auto b = load_record(out + "/runs/stable_bc/demos2_rep0.json", "intersection", {"stable_bc", 2, 0});
+  EXPECT_EQ(a.data_seed, b.data_seed);
+  EXPECT_EQ(a.eval_seed, b.eval_seed);
+}
+
+TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  const std::string other = dir.file("other");
+  fs::create_directories(other);
+  stablebc::testing::write_file(other + "/experiment.json", "{\"task\": \"quadrotor\"}");
+  EXPECT_THROW_WITH(reproduce(task, tiny(other), log), InputError, "task 'quadrotor'", "another --out");
+
+  const std::string stray = dir.file("stray");
+  fs::create_directories(stray);
+  stablebc::testing::write_file(stray + "/notes.txt", "mine");
+  EXPECT_THROW_WITH(reproduce(task, tiny(stray), log), InputError, "not a stablebc results folder");
+
+  const std::string out = dir.file("exp");
+  fs::create_directories(out + "/runs/bc");
+  stablebc::testing::write_file(out + "/experiment.json", "{\"task\": \"intersection\"}");
+  stablebc::testing::write_file(out + "/runs/bc/demos2_rep1.json", "{\"task\": \"intersection\", \"alg");
+  EXPECT_THROW_WITH(reproduce(task, tiny(out), log), InputError, "demos2_rep1.json", "corrupt run record");
+}
+
+TEST(RunRecord, RoundTripAndMismatch) {
+  TempDir dir;
+  RunRecord r;
+  r.task = "intersection";
+  r.key = {"ccil", 5, 3};
+  r.data_seed = 1ull << 63;
+  r.config_json = "{\"lr\": 0.0001}";
+  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  save_record(r, dir.file("r.json"));
+  const auto back = load_record(dir.file("r.json"), "intersection", {"ccil", 5, 3});
+  EXPECT_EQ(back.data_seed, r.data_seed);
+  EXPECT_EQ(back.tests.at(2).scores, r.tests.at(2).scores);
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"ccil", 5, 4}), InputError,
+                    "is for ccil/demos5_rep3");
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "visual", {"ccil", 5, 3}), InputError,
+                    "task 'intersection'");
+}
+
+}  // namespace
+}  // namespace stablebc::experiments

@@ -1,0 +1,45 @@
+// `stablebc collect`: expert demonstrations of a task in the native dataset format.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "datasets/csv_format.h"
+#include "src/cli/commands.h"
+#include "src/tasks/task.h"
+
+namespace stablebc::cli {
+namespace {
+
+struct CollectArgs {
+  std::string task = "intersection";
+  int64_t demos = 10;
+  uint64_t seed = 0;
+  std::string out;
+};
+
+void run_collect(const CollectArgs& a) {
+  const auto task = tasks::make_task(a.task);
+  const auto start = std::chrono::steady_clock::now();
+  const auto data = task->collect(a.demos, a.seed, &std::cout);
+  datasets::save_csv(data, a.out);
+  std::cout << fmt::format("{}: {} demonstrations, {} rows -> {} ({:.1f} s)\n", task->name(), a.demos,
+                           data.size(), a.out,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+}  // namespace
+
+void add_collect_command(CLI::App& app) {
+  auto a = std::make_shared<CollectArgs>();
+  auto* cmd = app.add_subcommand("collect", "Collect expert demonstrations of a task");
+  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
+  cmd->add_option("--demos", a->demos, "Demonstrations")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
+  cmd->add_option("--out", a->out, "Output CSV")->required();
+  cmd->callback([a] { run_collect(*a); });
+}
+
+}  // namespace stablebc::cli
