@@ -41,6 +41,7 @@ add_library(stablebc_core STATIC
   src/envs/intersection.cpp
   src/experts/boltzmann_expert.cpp
   src/augment/ccil.cpp
+  src/augment/ccil_learned.cpp
   src/tasks/task.cpp
   src/tasks/intersection_task.cpp
   src/stats/summary.cpp

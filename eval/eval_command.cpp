@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/torchscript_export.h"
+#include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "src/tasks/task.h"
 
@@ -49,10 +50,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
   cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3)")
       ->capture_default_str();
-  cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->capture_default_str();
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts");
-  cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();
   cmd->add_flag("--json", a->json, "Print the result (and every rollout's score) as JSON");
   cmd->callback([a] { run_eval(*a); });
 }

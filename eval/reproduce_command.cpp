@@ -19,6 +19,7 @@ struct ReproduceArgs {
   std::string demos = "2,5,10,20";
   std::string algs;
   std::string out;
+  std::string ccil_dynamics = "known";
   experiments::ReproduceOptions options;
 };
 
@@ -29,7 +30,10 @@ void run_reproduce(ReproduceArgs a) {
   if (!a.algs.empty()) {
     std::stringstream in(a.algs);
     std::string alg;
-    while (std::getline(in, alg, ',')) o.algorithms.push_back(alg);
+    while (std::getline(in, alg, ',')) o.algorithms.push_back(tasks::resolve_ccil_variant(alg, a.ccil_dynamics));
+  } else if (a.ccil_dynamics != "known") {
+    for (const auto& alg : task->default_algorithms())
+      o.algorithms.push_back(tasks::resolve_ccil_variant(alg, a.ccil_dynamics));
   }
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
   if (o.paper_curve.empty() && task->name() == "intersection")
@@ -46,15 +50,18 @@ void add_reproduce_command(CLI::App& app) {
   auto& o = a->options;
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
   cmd->add_option("--demos", a->demos, "Demonstration counts")->capture_default_str();
-  cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(positive())->capture_default_str();
   cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: all of the task's)");
   cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(non_negative())->capture_default_str();
   cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(positive())->capture_default_str();
   cmd->add_option("--epochs", o.epochs, "Training epochs (0: the task's default)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(non_negative())->capture_default_str();
   cmd->add_option("--seed", o.seed, "Base seed of every run")->capture_default_str();
+  cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
+                  "CCIL's dynamics: known (the reference's augmentation) or learned (CCIL paper)")
+      ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();
   cmd->add_option("--paper-curve", o.paper_curve, "CSV of published values to draw dashed");
   cmd->add_option("--out", a->out, "Results folder (default: results/<task>)");
   cmd->callback([a] { run_reproduce(*a); });

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "datasets/csv_format.h"
+#include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "src/tasks/task.h"
 
@@ -36,7 +37,7 @@ void add_collect_command(CLI::App& app) {
   auto a = std::make_shared<CollectArgs>();
   auto* cmd = app.add_subcommand("collect", "Collect expert demonstrations of a task");
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
-  cmd->add_option("--demos", a->demos, "Demonstrations")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--demos", a->demos, "Demonstrations")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
   cmd->add_option("--out", a->out, "Output CSV")->required();
   cmd->callback([a] { run_collect(*a); });

@@ -10,6 +10,7 @@
 
 #include "datasets/csv_format.h"
 #include "models/torchscript_export.h"
+#include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "src/dynamics/dynamics.h"
 #include "src/training/demo_data.h"
@@ -60,8 +61,8 @@ void add_demo_command(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
   auto* cmd = app.add_subcommand("demo", "Train BC and Stable-BC on a small built-in dataset");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
-  cmd->add_option("--demos", a->episodes, "Demonstrations")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--epochs", a->epochs, "Training epochs")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--demos", a->episodes, "Demonstrations")->check(positive())->capture_default_str();
+  cmd->add_option("--epochs", a->epochs, "Training epochs")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
   cmd->callback([a] { run_demo(*a); });
 }

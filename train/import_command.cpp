@@ -8,6 +8,7 @@
 
 #include "datasets/csv_format.h"
 #include "datasets/rows_json.h"
+#include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 
 namespace stablebc::cli {
@@ -27,14 +28,14 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--format", a->format, "Input layout")
       ->check(CLI::IsMember({"rows-json"}))
       ->capture_default_str();
-  cmd->add_option("--nx", a->layout.nx, "Robot state columns")->required()->check(CLI::PositiveNumber);
+  cmd->add_option("--nx", a->layout.nx, "Robot state columns")->required()->check(positive());
   cmd->add_option("--ny", a->layout.ny, "Environment state columns")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
-  cmd->add_option("--nu", a->layout.nu, "Action columns")->required()->check(CLI::PositiveNumber);
+  cmd->add_option("--nu", a->layout.nu, "Action columns")->required()->check(positive());
   cmd->add_option("--steps-per-episode", a->layout.steps_per_episode,
                   "Group consecutive rows into episodes of this length (0: one row each)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   cmd->add_option("input", a->in, "Input file")->required();
   cmd->add_option("output", a->out, "Output CSV")->required();

@@ -21,7 +21,7 @@ namespace {
 
 struct TrainArgs {
   std::string task, data, out = "results/train";
-  std::string alg = "bc", dynamics = "single_integrator";
+  std::string alg = "bc", dynamics = "single_integrator", ccil_dynamics = "known";
   std::string hidden = "64,64", activation = "relu", normalization = "data", reduction = "sum";
   bool model_based = false, resume = false;
   double lambda1 = 0.1, lambda2 = 10.0, lr = 1e-4, weight_decay = 0.0, val_fraction = 0.0;
@@ -64,7 +64,8 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task) {
   return c;
 }
 
-void run_train(const TrainArgs& a) {
+void run_train(TrainArgs a) {
+  a.alg = tasks::resolve_ccil_variant(a.alg, a.ccil_dynamics);
   const auto task = a.task.empty() ? nullptr : tasks::make_task(a.task);
   const auto config = resolve(a, task.get());
   datasets::CsvLoadOptions load;
@@ -93,6 +94,9 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::IsMember({"intersection"}));
   cmd->add_option("--alg", a->alg, "Algorithm: bc, stable_bc; with --task also the task's (e.g. ccil)")
       ->capture_default_str();
+  cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
+                  "With --alg ccil or ccil_stable_bc: known dynamics (the reference) or a learned model")
+      ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();
   f["--model-based"] = cmd->add_flag("--model-based", a->model_based,
                                      "Stable-BC in its model-based form (paper Eq. 7); with no y "
                                      "columns both forms coincide");
@@ -100,18 +104,18 @@ void add_train_command(CLI::App& app) {
                         ->check(CLI::IsMember({"single_integrator", "quadrotor"}))
                         ->capture_default_str();
   f["--lambda1"] = cmd->add_option("--lambda1", a->lambda1, "Weight of ||A2||_F (model-free)")
-                       ->check(CLI::NonNegativeNumber)->capture_default_str();
+                       ->check(non_negative())->capture_default_str();
   f["--lambda2"] = cmd->add_option("--lambda2,--lambda", a->lambda2, "Weight of the eigenvalue term")
-                       ->check(CLI::NonNegativeNumber)->capture_default_str();
+                       ->check(non_negative())->capture_default_str();
   f["--reduction"] = cmd->add_option("--reduction", a->reduction, "Batch reduction of the eigenvalue term")
                          ->check(CLI::IsMember({"sum", "mean"}))->capture_default_str();
   f["--epochs"] = cmd->add_option("--epochs", a->epochs, "Training epochs")
-                      ->check(CLI::PositiveNumber)->capture_default_str();
-  f["--lr"] = cmd->add_option("--lr", a->lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+                      ->check(positive())->capture_default_str();
+  f["--lr"] = cmd->add_option("--lr", a->lr, "Adam learning rate")->check(positive())->capture_default_str();
   f["--weight-decay"] = cmd->add_option("--weight-decay", a->weight_decay, "Adam weight decay")
-                            ->check(CLI::NonNegativeNumber)->capture_default_str();
+                            ->check(non_negative())->capture_default_str();
   f["--batch-size"] = cmd->add_option("--batch-size", a->batch_size, "Rows per step (0: training rows / 10)")
-                          ->check(CLI::NonNegativeNumber)->capture_default_str();
+                          ->check(non_negative())->capture_default_str();
   f["--hidden"] = cmd->add_option("--hidden", a->hidden, "Hidden layer widths")->capture_default_str();
   f["--activation"] = cmd->add_option("--activation", a->activation, "Hidden activation")
                           ->check(CLI::IsMember({"relu", "tanh"}))->capture_default_str();
@@ -122,9 +126,9 @@ void add_train_command(CLI::App& app) {
                                         "Fraction of episodes held out for validation")
                             ->check(CLI::Range(0.0, 0.95))->capture_default_str();
   f["--log-every"] = cmd->add_option("--log-every", a->log_every, "Epochs between progress lines (0: quiet)")
-                         ->check(CLI::NonNegativeNumber)->capture_default_str();
+                         ->check(non_negative())->capture_default_str();
   f["--checkpoint-every"] = cmd->add_option("--checkpoint-every", a->checkpoint_every, "Epochs between checkpoints")
-                                ->check(CLI::NonNegativeNumber)->capture_default_str();
+                                ->check(non_negative())->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();

@@ -1,10 +1,39 @@
 #include "src/cli/cli_support.h"
 
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
 #include <sstream>
 
 #include "src/common/error.h"
 
 namespace stablebc::cli {
+
+namespace {
+
+CLI::Validator number_check(bool allow_zero) {
+  const std::string what = allow_zero ? "a number >= 0" : "a positive number";
+  return CLI::Validator(
+      [allow_zero, what](std::string& value) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        const bool ok = end != value.c_str() && *end == '\0' && (allow_zero ? v >= 0 : v > 0);
+        return ok ? std::string() : "expected " + what + ", got " + value;
+      },
+      allow_zero ? "NONNEGATIVE" : "POSITIVE");
+}
+
+}  // namespace
+
+const CLI::Validator& positive() {
+  static const CLI::Validator v = number_check(false);
+  return v;
+}
+
+const CLI::Validator& non_negative() {
+  static const CLI::Validator v = number_check(true);
+  return v;
+}
 
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag) {
   std::vector<int64_t> values;

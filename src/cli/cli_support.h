@@ -4,7 +4,15 @@
 #include <string>
 #include <vector>
 
+namespace CLI {
+class Validator;
+}
+
 namespace stablebc::cli {
+
+// Option checks whose failure reads "--epochs: expected a positive number, got -1".
+const CLI::Validator& positive();
+const CLI::Validator& non_negative();
 
 // "64,64" -> {64, 64}; throws InputError naming `flag` on anything else.
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag);

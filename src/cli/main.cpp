@@ -36,6 +36,20 @@ int main(int argc, char** argv) {
   stablebc::cli::add_reproduce_command(app);
   stablebc::cli::add_import_command(app);
   stablebc::cli::add_demo_command(app);
+  // CLI11 reports a mistyped subcommand as a missing one; name it instead.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const auto* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "stablebc: error: unknown subcommand '" << argv[1] << "' (expected one of: " << names
+                << ")\n";
+      return stablebc::cli::kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

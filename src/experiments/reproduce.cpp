@@ -134,7 +134,7 @@ uint64_t eval_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0xe7a1), s
 
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;
-  if (o.algorithms.empty()) o.algorithms = task.algorithms();
+  if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
   for (const auto& a : o.algorithms) task.check_algorithm(a);
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
   claim_folder(o.out_dir, task.name());

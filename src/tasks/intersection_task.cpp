@@ -87,7 +87,8 @@ training::TrainRunConfig IntersectionTask::train_config(const std::string& algor
   check_algorithm(algorithm);
   training::TrainRunConfig c;
   c.task = name();
-  c.algorithm = (algorithm == "stable_bc" || algorithm == "ccil_stable_bc") ? "stable_bc" : "bc";
+  const bool stable = algorithm.size() >= 9 && algorithm.compare(algorithm.size() - 9, 9, "stable_bc") == 0;
+  c.algorithm = stable ? "stable_bc" : "bc";
   c.algorithm_label = algorithm;
   c.dynamics = "single_integrator";
   // The reference: 4-64-64-2 ReLU on raw positions, Adam 1e-4, 4000 epochs, batch N/10.
@@ -107,6 +108,8 @@ datasets::Dataset IntersectionTask::training_data(const std::string& algorithm,
                                                   const datasets::Dataset& demos, uint64_t seed) const {
   check_algorithm(algorithm);
   if (algorithm == "ccil" || algorithm == "ccil_stable_bc") return augment::ccil_augment(demos, ccil_, seed);
+  if (algorithm == "ccil_learned" || algorithm == "ccil_learned_stable_bc")
+    return augment::ccil_learned_augment(demos, ccil_learned_, seed);
   return demos;
 }
 

@@ -2,6 +2,7 @@
 // The intersection task of the paper (spec section 1) for the command line
 // and the experiment runner: algorithms bc, stable_bc, ccil, ccil_stable_bc.
 #include "src/augment/ccil.h"
+#include "src/augment/ccil_learned.h"
 #include "src/envs/intersection.h"
 #include "src/tasks/task.h"
 
@@ -16,7 +17,12 @@ class IntersectionTask final : public Task {
   int64_t nx() const override { return 2; }
   int64_t ny() const override { return 2; }
   int64_t nu() const override { return 2; }
+  // ccil*: the reference's augmentation with the known car dynamics;
+  // ccil_learned*: CCIL with a learned dynamics model (src/augment/ccil_learned.h).
   std::vector<std::string> algorithms() const override {
+    return {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc"};
+  }
+  std::vector<std::string> default_algorithms() const override {
     return {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
   }
   std::vector<int> test_cases() const override { return {1, 2, 3}; }
@@ -33,6 +39,7 @@ class IntersectionTask final : public Task {
  private:
   envs::IntersectionConfig env_;
   augment::CcilOptions ccil_;
+  augment::LearnedCcilOptions ccil_learned_;
 };
 
 }  // namespace stablebc::tasks

@@ -22,6 +22,15 @@ void Task::check_policy(const models::ExportedPolicy& policy) const {
 
 std::string task_names() { return "intersection"; }
 
+std::string resolve_ccil_variant(const std::string& algorithm, const std::string& ccil_dynamics) {
+  if (ccil_dynamics == "known") return algorithm;
+  if (ccil_dynamics != "learned")
+    throw UsageError("--ccil-dynamics must be known or learned, got '" + ccil_dynamics + "'");
+  if (algorithm == "ccil") return "ccil_learned";
+  if (algorithm == "ccil_stable_bc") return "ccil_learned_stable_bc";
+  return algorithm;
+}
+
 std::unique_ptr<Task> make_task(const std::string& name) {
   if (name == "intersection") return std::make_unique<IntersectionTask>();
   throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");

@@ -38,6 +38,8 @@ class Task {
   virtual int64_t ny() const = 0;
   virtual int64_t nu() const = 0;
   virtual std::vector<std::string> algorithms() const = 0;
+  // What `reproduce` runs when no algorithms are named (the paper's comparison).
+  virtual std::vector<std::string> default_algorithms() const { return algorithms(); }
   virtual std::vector<int> test_cases() const = 0;
   virtual std::string test_name(int test_case) const = 0;
   virtual std::string metric_name() const = 0;  // e.g. "total cost"
@@ -59,6 +61,11 @@ class Task {
 };
 
 std::string task_names();  // for help texts
+
+// The algorithm name a task knows for `algorithm` given --ccil-dynamics
+// ("known": as is; "learned": ccil -> ccil_learned, ccil_stable_bc ->
+// ccil_learned_stable_bc). UsageError for another value.
+std::string resolve_ccil_variant(const std::string& algorithm, const std::string& ccil_dynamics);
 // "intersection"; throws UsageError for an unknown name.
 std::unique_ptr<Task> make_task(const std::string& name);
 
