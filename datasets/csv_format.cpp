@@ -120,6 +120,14 @@ void check_dimension(const std::string& path, const char* what, size_t have, int
 
 }  // namespace
 
+CsvLoadOptions states_for_policy(int64_t nx, int64_t ny) {
+  CsvLoadOptions o;
+  o.expect_nx = nx;
+  o.expect_ny = ny;
+  o.require_actions = false;
+  return o;
+}
+
 Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   std::ifstream in(path);
   if (!in) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");

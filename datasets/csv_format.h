@@ -16,6 +16,10 @@ struct CsvLoadOptions {
   bool require_actions = true; // false lets files without u columns load (predict)
 };
 
+// Options for a file of states to feed a policy with nx, ny inputs: the u
+// columns are optional (predict, inspect).
+CsvLoadOptions states_for_policy(int64_t nx, int64_t ny);
+
 // Loads `path`. Every problem (missing file, ragged row, non-number, NaN or inf,
 // no rows, missing or gapped column index, wrong dimensions) throws InputError
 // naming the file and, where there is one, the line and column.

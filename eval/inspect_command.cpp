@@ -24,11 +24,7 @@ struct InspectArgs {
 void run_inspect(const InspectArgs& a) {
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  datasets::CsvLoadOptions load;
-  load.expect_nx = info.nx;
-  load.expect_ny = info.ny;
-  load.require_actions = false;
-  const auto data = datasets::load_csv(a.data, load);
+  const auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
   const auto dyn = dynamics::make_dynamics(a.dynamics.empty() ? info.dynamics : a.dynamics, info.nx);
   const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
   const auto report = training::stability_report(fn, *dyn, data);

@@ -20,11 +20,7 @@ struct PredictArgs {
 void run_predict(const PredictArgs& a) {
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  datasets::CsvLoadOptions load;
-  load.expect_nx = info.nx;
-  load.expect_ny = info.ny;
-  load.require_actions = false;
-  auto data = datasets::load_csv(a.data, load);
+  auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
   torch::NoGradGuard no_grad;
   auto actions = policy.forward(data.state());
   const bool had_labels = data.nu() == info.nu;

@@ -48,7 +48,7 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   const auto csv = read(out + "/summary.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "alg,demos,test_case,mean,sem,n");
   EXPECT_NE(csv.find("stable_bc,2,3,"), std::string::npos);
-  EXPECT_NE(read(out + "/summary.md").find("Paired t-tests against BC"), std::string::npos);
+  EXPECT_NE(read(out + "/summary.md").find("| stable_bc - bc | 2 | 1 |"), std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/figures/intersection_vs_demos.png"));
 
   // A second call finds every run finished and repeats none.

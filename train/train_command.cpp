@@ -68,9 +68,7 @@ void run_train(TrainArgs a) {
   a.alg = tasks::resolve_ccil_variant(a.alg, a.ccil_dynamics);
   const auto task = a.task.empty() ? nullptr : tasks::make_task(a.task);
   const auto config = resolve(a, task.get());
-  datasets::CsvLoadOptions load;
-  if (task) load.expect_nx = task->nx(), load.expect_ny = task->ny(), load.expect_nu = task->nu();
-  auto data = datasets::load_csv(a.data, load);
+  auto data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
   std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
                            data.num_episodes(), data.nx(), data.ny(), data.nu());
   if (task) {

@@ -71,11 +71,7 @@ datasets::Dataset demonstrations(const tasks::Task& task, const std::string& out
   const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", out, demos, rep);
   const auto start = Clock::now();
   if (fs::exists(path)) {
-    datasets::CsvLoadOptions load;
-    load.expect_nx = task.nx();
-    load.expect_ny = task.ny();
-    load.expect_nu = task.nu();
-    auto d = datasets::load_csv(path, load);
+    auto d = datasets::load_csv(path, task.csv_options());
     *seconds = seconds_since(start);
     return d;
   }

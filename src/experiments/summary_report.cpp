@@ -89,26 +89,29 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
       s += fmt::format(" {} |\n", n);
     }
 
-  // Paired t-tests against BC over the repetitions both have.
+  // Paired t-tests over the repetitions both have: every algorithm against BC,
+  // and those listed after Stable-BC against Stable-BC (e.g. CCIL + Stable-BC).
   const auto cells = by_cell(records);
   std::string tt;
-  for (const auto& a : algs) {
-    if (a == "bc") continue;
-    for (int64_t d : demos)
-      for (int t : tests) {
-        const auto ia = cells.find({a, d, t}), ib = cells.find({"bc", d, t});
-        if (ia == cells.end() || ib == cells.end()) continue;
-        std::vector<double> va, vb;
-        for (const auto& [rep, x] : ia->second)
-          if (ib->second.count(rep)) va.push_back(x), vb.push_back(ib->second.at(rep));
-        if (va.size() < 2) continue;
-        const auto r = stats::paired_t_test(va, vb);
-        tt += fmt::format("| {} - bc | {} | {} | {:+.3f} | {:.2f} | {:.0f} | {:.3g} | {} |\n", a, d, t,
-                          r.mean_diff, r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
-      }
+  for (const std::string baseline : {"bc", "stable_bc"}) {
+    const auto base_it = std::find(algs.begin(), algs.end(), baseline);
+    if (base_it == algs.end()) continue;
+    for (auto it = base_it + 1; it != algs.end(); ++it)
+      for (int64_t d : demos)
+        for (int t : tests) {
+          const auto ia = cells.find({*it, d, t}), ib = cells.find({baseline, d, t});
+          if (ia == cells.end() || ib == cells.end()) continue;
+          std::vector<double> va, vb;
+          for (const auto& [rep, x] : ia->second)
+            if (ib->second.count(rep)) va.push_back(x), vb.push_back(ib->second.at(rep));
+          if (va.size() < 2) continue;
+          const auto r = stats::paired_t_test(va, vb);
+          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {:.2f} | {:.0f} | {:.3g} | {} |\n", *it,
+                            baseline, d, t, r.mean_diff, r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
+        }
   }
   if (!tt.empty())
-    s += "\n## Paired t-tests against BC (over repetitions)\n\n"
+    s += "\n## Paired t-tests (over repetitions; negative differences favour the first algorithm)\n\n"
          "| comparison | demos | test | mean difference | t | df | p (two-sided) | p < 0.05 |\n"
          "|---|---|---|---|---|---|---|---|\n" + tt;
   return s;

@@ -16,6 +16,14 @@ void Task::check_algorithm(const std::string& algorithm) const {
                    list + ")");
 }
 
+datasets::CsvLoadOptions Task::csv_options() const {
+  datasets::CsvLoadOptions o;
+  o.expect_nx = nx();
+  o.expect_ny = ny();
+  o.expect_nu = nu();
+  return o;
+}
+
 void Task::check_policy(const models::ExportedPolicy& policy) const {
   policy.expect_dimensions(nx(), ny(), nu());
 }

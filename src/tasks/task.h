@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/csv_format.h"
 #include "datasets/dataset.h"
 #include "models/torchscript_export.h"
 #include "src/training/train_run.h"
@@ -56,6 +57,8 @@ class Task {
 
   // Throws UsageError unless `algorithm` is one of algorithms().
   void check_algorithm(const std::string& algorithm) const;
+  // Loading options that insist on this task's nx, ny and nu.
+  datasets::CsvLoadOptions csv_options() const;
   // Throws InputError unless the policy was exported with this task's dimensions.
   void check_policy(const models::ExportedPolicy& policy) const;
 };

@@ -73,7 +73,6 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std
                                  c.dynamics, dyn->nx(), dyn->nu(), data.nx(), data.nu()));
   const auto split = datasets::split_by_episode(data, c.val_fraction, c.seed);
 
-  torch::manual_seed(c.seed);  // nothing should draw from it, but keep it pinned
   models::Policy policy(models::PolicyOptions(data.nx(), data.ny(), data.nu())
                             .hidden(c.hidden)
                             .activation(c.activation));
