@@ -28,7 +28,7 @@ void train_step(benchmark::State& state, LossForm form) {
   const stablebc::loss::PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
   for (auto _ : state) {
     auto terms = stablebc::loss::stable_bc_loss(fn, &dyn, s, u, 2, opt);
-    optimizer.zero_grad();
+    policy->zero_grad(/*set_to_none=*/true);  // as the trainer does
     terms.total.backward();
     optimizer.step();
   }

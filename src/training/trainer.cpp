@@ -128,7 +128,7 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
       for (int k = 0; k < 4; ++k) sums[k] += v[k];
       unstable += terms.eigen.unstable_samples;
       skipped += terms.eigen.skipped_nonfinite + terms.eigen.skipped_defective;
-      optimizer.zero_grad();
+      policy_->zero_grad(/*set_to_none=*/true);  // backward then moves its gradients in
       terms.total.backward();
       zeroed.push_back(terms.eigen.zeroed_gradients);
       optimizer.step();
