@@ -59,6 +59,11 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   EXPECT_EQ(fs::last_write_time(out + "/runs/bc/demos2_rep0.json"), stamp);
   ASSERT_EQ(second.size(), 4u);
 
+  // Finished runs are only reused with the settings that made them.
+  auto longer = tiny(out);
+  longer.epochs = 4;
+  EXPECT_THROW_WITH(reproduce(task, longer, again), InputError, "--epochs 3", "asks for 4");
+
   // Same seeds, same numbers: algorithms share data and test starts per repetition.
   const auto a = load_record(out + "/runs/bc/demos2_rep0.json", "intersection", {"bc", 2, 0});
   const auto b = load_record(out + "/runs/stable_bc/demos2_rep0.json", "intersection", {"stable_bc", 2, 0});
@@ -82,7 +87,8 @@ TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {
 
   const std::string out = dir.file("exp");
   fs::create_directories(out + "/runs/bc");
-  stablebc::testing::write_file(out + "/experiment.json", "{\"task\": \"intersection\"}");
+  stablebc::testing::write_file(out + "/experiment.json",
+                                "{\"task\": \"intersection\", \"seed\": 0, \"epochs\": 3, \"rollouts\": 3}");
   stablebc::testing::write_file(out + "/runs/bc/demos2_rep1.json", "{\"task\": \"intersection\", \"alg");
   EXPECT_THROW_WITH(reproduce(task, tiny(out), log), InputError, "demos2_rep1.json", "corrupt run record");
 }

@@ -40,26 +40,36 @@ uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of a combined with b
   return z ^ (z >> 31);
 }
 
-// The folder belongs to one task: refuse to mix results of two tasks.
-void claim_folder(const std::string& out, const std::string& task) {
-  const std::string marker = out + "/experiment.json";
+// The folder belongs to one task and one set of run-defining settings: a
+// finished record is only reused by a reproduction that would have made it.
+void claim_folder(const ReproduceOptions& o, const std::string& task) {
+  const std::string marker = o.out_dir + "/experiment.json";
+  const nlohmann::json settings = {
+      {"task", task}, {"seed", o.seed}, {"epochs", o.epochs}, {"rollouts", o.rollouts}};
   if (fs::exists(marker)) {
     std::ifstream in(marker);
-    std::string owner;
+    nlohmann::json stored;
     try {
-      owner = nlohmann::json::parse(in).at("task").get<std::string>();
+      stored = nlohmann::json::parse(in);
+      stored.at("task").get<std::string>();
     } catch (const nlohmann::json::exception&) {
-      throw InputError(marker + ": unreadable experiment marker; is " + out + " a results folder?");
+      throw InputError(marker + ": unreadable experiment marker; is " + o.out_dir + " a results folder?");
     }
-    if (owner != task)
-      throw InputError(out + " holds results of task '" + owner + "', not '" + task +
-                       "'; choose another --out");
+    if (stored.at("task") != task)
+      throw InputError(o.out_dir + " holds results of task '" + stored.at("task").get<std::string>() +
+                       "', not '" + task + "'; choose another --out");
+    for (const char* key : {"seed", "epochs", "rollouts"})
+      if (stored.value(key, nlohmann::json()) != settings.at(key))
+        throw InputError(fmt::format("{} holds results made with --{} {}, this run asks for {}; "
+                                     "choose another --out",
+                                     o.out_dir, key, stored.value(key, nlohmann::json()).dump(),
+                                     settings.at(key).dump()));
     return;
   }
-  if (fs::exists(out) && !fs::is_empty(out))
-    throw InputError(out + " exists and is not a stablebc results folder; choose another --out");
-  ensure_directory(out);
-  write_text_atomically(marker, nlohmann::json{{"task", task}}.dump(2) + "\n");
+  if (fs::exists(o.out_dir) && !fs::is_empty(o.out_dir))
+    throw InputError(o.out_dir + " exists and is not a stablebc results folder; choose another --out");
+  ensure_directory(o.out_dir);
+  write_text_atomically(marker, settings.dump(2) + "\n");
 }
 
 std::string record_path(const std::string& out, const RunKey& k) {
@@ -133,7 +143,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
   for (const auto& a : o.algorithms) task.check_algorithm(a);
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
-  claim_folder(o.out_dir, task.name());
+  claim_folder(o, task.name());
 
   // Every run, the finished ones read back (a corrupt record stops the run with its name).
   std::vector<RunKey> todo;
