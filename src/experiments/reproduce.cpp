@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -15,6 +16,7 @@
 
 #include "datasets/csv_format.h"
 #include "src/common/atomic_file.h"
+#include "src/common/duration.h"
 #include "src/common/error.h"
 #include "src/experiments/summary_report.h"
 
@@ -26,11 +28,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-std::string format_duration(double seconds) {
-  const auto s = static_cast<int64_t>(seconds + 0.5);
-  return s < 60 ? fmt::format("{}s", s) : fmt::format("{}m{:02d}s", s / 60, s % 60);
 }
 
 uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of a combined with b
@@ -156,6 +153,14 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         if (fs::exists(path)) records.push_back(load_record(path, task.name(), key));
         else todo.push_back(key);
       }
+  // Longest runs first (more demonstrations, then the Stable-BC losses), so the
+  // last job to finish is a short one and no core idles through a long tail.
+  auto cost_rank = [](const RunKey& k) {
+    const bool stable = k.algorithm.find("stable_bc") != std::string::npos;
+    return std::make_pair(k.demos, stable ? 1 : 0);
+  };
+  std::stable_sort(todo.begin(), todo.end(),
+                   [&](const RunKey& a, const RunKey& b) { return cost_rank(a) > cost_rank(b); });
   const size_t total = todo.size() + records.size();
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   log << fmt::format("[reproduce] task {}: {} runs ({} already finished, {} to do) in {}, {} parallel jobs\n",

@@ -9,17 +9,11 @@
 #include <ostream>
 
 #include "datasets/batching.h"
+#include "src/common/duration.h"
 #include "src/training/checkpoint.h"
 
 namespace stablebc::training {
 namespace {
-
-std::string format_duration(double seconds) {
-  const auto s = static_cast<int64_t>(std::lround(seconds));
-  if (s < 60) return fmt::format("{}s", s);
-  if (s < 3600) return fmt::format("{}m{:02d}s", s / 60, s % 60);
-  return fmt::format("{}h{:02d}m", s / 3600, (s / 60) % 60);
-}
 
 // Identifies a run: a checkpoint is only resumed by the run that wrote it.
 std::string fingerprint(const TrainerOptions& o, const models::Policy& policy,

@@ -1,0 +1,17 @@
+#pragma once
+// Durations for progress lines: "42s", "3m07s", "1h05m".
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+namespace stablebc {
+
+inline std::string format_duration(double seconds) {
+  const auto s = static_cast<int64_t>(std::llround(seconds < 0 ? 0 : seconds));
+  auto two = [](int64_t v) { return (v < 10 ? "0" : "") + std::to_string(v); };
+  if (s < 60) return std::to_string(s) + "s";
+  if (s < 3600) return std::to_string(s / 60) + "m" + two(s % 60) + "s";
+  return std::to_string(s / 3600) + "h" + two((s / 60) % 60) + "m";
+}
+
+}  // namespace stablebc
