@@ -5,19 +5,16 @@
 #include "datasets/batching.h"
 #include "models/policy.h"
 #include "src/common/error.h"
+#include "src/loss/closed_loop_jacobian.h"
 
 namespace stablebc::augment {
 namespace {
 
-// Mean over rows of ||d out / d in||_F^2, by one stacked backward with create_graph
-// (every output row seeded in its own copy of the batch), so it can be minimised.
+// Mean over rows of ||d out / d in||_F^2, differentiable (create_graph), so it can be minimised.
 torch::Tensor jacobian_penalty(models::Policy& model, const torch::Tensor& in) {
-  const int64_t b = in.size(0), n_out = model->options().nu();
-  auto stacked = in.detach().repeat({n_out, 1}).requires_grad_(true);
-  auto out = model->forward(stacked);
-  auto seed = torch::eye(n_out, in.options()).repeat_interleave(b, 0);
-  auto rows = torch::autograd::grad({out}, {stacked}, {seed}, /*retain_graph=*/true, /*create_graph=*/true)[0];
-  return rows.pow(2).sum() / static_cast<double>(b);
+  const auto jac = loss::batched_jacobian([&](const torch::Tensor& x) { return model->forward(x); }, in,
+                                          model->options().nu(), /*create_graph=*/true);
+  return jac.pow(2).sum() / static_cast<double>(in.size(0));
 }
 
 }  // namespace
