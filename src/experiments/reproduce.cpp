@@ -110,8 +110,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   r.train_seconds = seconds_since(train_start);
   r.train_rows = data.size();
   r.final_loss = trained.history.back().total;
-  std::ifstream cfg(config.out_dir + "/config.json");
-  r.config_json = nlohmann::json::parse(cfg).dump();
+  r.config_json = trained.config_json;
 
   const auto eval_start = Clock::now();
   models::ExportedPolicy policy(trained.policy_path);

@@ -101,9 +101,9 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std
   if (c.trainer.label == "train") c.trainer.label = label;
   Trainer trainer(policy, dyn.get(), c.trainer, log);
   const int64_t batch = trainer.resolved_batch_size(split.train.size());
-  write_text_atomically(c.out_dir + "/config.json",
-                        config_json(c, batch, split.train.size(), split.validation.size()));
   TrainRunResult result;
+  result.config_json = config_json(c, batch, split.train.size(), split.validation.size());
+  write_text_atomically(c.out_dir + "/config.json", result.config_json);
   result.history = trainer.fit(split.train, split.validation, c.resume);
   write_text_atomically(c.out_dir + "/loss_curve.csv", history_csv(result.history));
   result.policy_path = c.out_dir + "/policy.pt";

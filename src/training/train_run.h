@@ -42,6 +42,7 @@ struct TrainRunResult {
   std::vector<EpochRecord> history;
   models::Policy policy{nullptr};
   std::string policy_path;
+  std::string config_json;  // what was written to config.json
 };
 
 // Applies the algorithm name to trainer.loss (form) and checks the config;
