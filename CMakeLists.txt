@@ -15,6 +15,7 @@ find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # ---- core library: datasets, dynamics, loss, models, training --------------
 add_library(stablebc_core STATIC
@@ -39,11 +40,16 @@ add_library(stablebc_core STATIC
   src/training/stability_report.cpp
   src/training/train_run.cpp
   src/envs/intersection.cpp
+  src/envs/quadrotor_room.cpp
   src/experts/boltzmann_expert.cpp
+  src/experts/mppi.cpp
   src/augment/ccil.cpp
   src/augment/ccil_learned.cpp
   src/tasks/task.cpp
   src/tasks/intersection_task.cpp
+  src/tasks/quadrotor_flights.cpp
+  src/tasks/quadrotor_task.cpp
+  src/tasks/quadrotor_dart.cpp
   src/stats/summary.cpp
   src/plot/gnuplot.cpp
   src/experiments/run_record.cpp
@@ -54,7 +60,7 @@ target_include_directories(stablebc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(stablebc_core PUBLIC cxx_std_17)
 target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Boost::headers
-                      Threads::Threads)
+                      Threads::Threads Eigen3::Eigen)
 stablebc_set_warnings(stablebc_core)
 
 # ---- the stablebc command line ----------------------------------------------
@@ -78,7 +84,7 @@ stablebc_set_warnings(stablebc)
 # ---- speed (Google Benchmark), not a test -----------------------------------
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp)
+  add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp)
   target_link_libraries(stablebc_bench PRIVATE stablebc_core benchmark::benchmark)
   stablebc_set_warnings(stablebc_bench)
 endif()

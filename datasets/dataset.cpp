@@ -29,6 +29,23 @@ int64_t Dataset::num_episodes() const {
   return static_cast<int64_t>(std::set<int64_t>(episode.begin(), episode.end()).size());
 }
 
+Dataset first_episodes(const Dataset& data, int64_t count) {
+  std::set<int64_t> kept;
+  std::vector<int64_t> rows;
+  for (int64_t r = 0; r < data.size(); ++r) {
+    const int64_t e = data.episode[static_cast<size_t>(r)];
+    if (!kept.count(e)) {
+      if (static_cast<int64_t>(kept.size()) == count) continue;
+      kept.insert(e);
+    }
+    rows.push_back(r);
+  }
+  if (static_cast<int64_t>(kept.size()) < count)
+    throw std::invalid_argument("dataset has " + std::to_string(kept.size()) + " episodes, " +
+                                std::to_string(count) + " requested");
+  return data.select(rows);
+}
+
 void Dataset::validate() const {
   const int64_t n = size();
   for (const auto* tensor : {&x, &y, &u}) {

@@ -37,6 +37,11 @@ struct Dataset {
 Dataset make_dataset(torch::Tensor x, torch::Tensor y, torch::Tensor u,
                      std::vector<int64_t> episode = {}, std::vector<int64_t> t = {});
 
+// The rows of the first `count` distinct episodes, in order of first
+// appearance (a prefix of nested demonstrations). std::invalid_argument if
+// the dataset has fewer episodes.
+Dataset first_episodes(const Dataset& data, int64_t count);
+
 // Rows of `a` then rows of `b` (same dimensions).
 Dataset concat(const Dataset& a, const Dataset& b);
 

@@ -32,12 +32,14 @@ void run_eval(const EvalArgs& a) {
                         {"rollouts", a.eval.rollouts}, {"seed", a.eval.seed},
                         {"metric", task->metric_name()}, {"mean", r.mean},
                         {"sem", r.sem},           {"scores", r.scores}};
+    for (const auto& [key, value] : r.details) j["details"][key] = value;
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::cout << fmt::format("{} test {} ({}), {} rollouts: {} {:.3f} +- {:.3f} (mean +- SEM; {} is better)\n",
                            task->name(), r.test_case, r.test_name, r.scores.size(), task->metric_name(),
                            r.mean, r.sem, task->lower_is_better() ? "lower" : "higher");
+  for (const auto& [key, value] : r.details) std::cout << fmt::format("  {}: {:.4g}\n", key, value);
   if (!a.eval.plot_path.empty()) std::cout << "wrote " << a.eval.plot_path << "\n";
 }
 
@@ -46,14 +48,17 @@ void run_eval(const EvalArgs& a) {
 void add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", "Evaluate an exported policy in a task's test condition");
-  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
+  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
-  cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3)")
+  cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3; quadrotor: 1)")
       ->capture_default_str();
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->capture_default_str();
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts");
   cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();
+  cmd->add_option("--action-noise", a->eval.action_noise,
+                  "Quadrotor: test-time action noise, std as a fraction of (1, 0.4, 0.4) (default 0.1)")
+      ->check(non_negative());
   cmd->add_flag("--json", a->json, "Print the result (and every rollout's score) as JSON");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -16,7 +16,7 @@ namespace {
 
 struct ReproduceArgs {
   std::string task = "intersection";
-  std::string demos = "2,5,10,20";
+  std::string demos;  // empty: the task's
   std::string algs;
   std::string out;
   std::string ccil_dynamics = "known";
@@ -26,7 +26,9 @@ struct ReproduceArgs {
 void run_reproduce(ReproduceArgs a) {
   const auto task = tasks::make_task(a.task);
   auto& o = a.options;
-  for (auto d : parse_int_list(a.demos, "--demos")) o.demos.push_back(d);
+  if (a.demos.empty()) o.demos = task->default_demos();
+  else
+    for (auto d : parse_int_list(a.demos, "--demos")) o.demos.push_back(d);
   if (!a.algs.empty()) {
     std::stringstream in(a.algs);
     std::string alg;
@@ -48,8 +50,8 @@ void add_reproduce_command(CLI::App& app) {
   a->options.demos.clear();
   auto* cmd = app.add_subcommand("reproduce", "Run a paper experiment: collect, train, evaluate, summarise");
   auto& o = a->options;
-  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
-  cmd->add_option("--demos", a->demos, "Demonstration counts")->capture_default_str();
+  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
+  cmd->add_option("--demos", a->demos, "Demonstration counts (default: the task's, e.g. 2,5,10,20)");
   cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(positive())->capture_default_str();
   cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: all of the task's)");
   cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")

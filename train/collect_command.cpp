@@ -36,7 +36,7 @@ void run_collect(const CollectArgs& a) {
 void add_collect_command(CLI::App& app) {
   auto a = std::make_shared<CollectArgs>();
   auto* cmd = app.add_subcommand("collect", "Collect expert demonstrations of a task");
-  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember({"intersection"}))->capture_default_str();
+  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
   cmd->add_option("--demos", a->demos, "Demonstrations")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
   cmd->add_option("--out", a->out, "Output CSV")->required();

@@ -25,7 +25,7 @@ struct TrainArgs {
   std::string hidden = "64,64", activation = "relu", normalization = "data", reduction = "sum";
   bool model_based = false, resume = false;
   double lambda1 = 0.1, lambda2 = 10.0, lr = 1e-4, weight_decay = 0.0, val_fraction = 0.0;
-  int64_t epochs = 4000, batch_size = 0, log_every = 100, checkpoint_every = 0;
+  int64_t epochs = 4000, batch_size = 0, log_every = 100, checkpoint_every = 0, demos = 0;
   uint64_t seed = 0;
   std::map<std::string, CLI::Option*> flags;  // to tell given flags from defaults
   bool given(const std::string& name) const { return flags.at(name)->count() > 0; }
@@ -68,9 +68,23 @@ void run_train(TrainArgs a) {
   a.alg = tasks::resolve_ccil_variant(a.alg, a.ccil_dynamics);
   const auto task = a.task.empty() ? nullptr : tasks::make_task(a.task);
   const auto config = resolve(a, task.get());
-  auto data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
-  std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
-                           data.num_episodes(), data.nx(), data.ny(), data.nu());
+  datasets::Dataset data;
+  if (task && task->collects_own_data(a.alg)) {
+    // e.g. DART: its own noise-injected rounds of expert data, kept beside the policy.
+    if (a.demos <= 0) throw UsageError("--alg " + a.alg + " collects its own data: give --demos N");
+    if (!a.data.empty()) throw UsageError("--alg " + a.alg + " collects its own data: drop --data");
+    data = task->collect_own(a.alg, task->collection_rounds(a.alg, a.demos), a.seed, a.out + "/" + a.alg,
+                             a.given("--epochs") ? a.epochs : 0, &std::cout);
+    datasets::save_csv(data, a.out + "/" + a.alg + "_data.csv");
+    std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", a.alg, data.size(),
+                             data.num_episodes(), a.out, a.alg);
+  } else {
+    if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
+    if (a.demos > 0) throw UsageError("--demos is only for algorithms that collect their own data (dart)");
+    data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
+    std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
+                             data.num_episodes(), data.nx(), data.ny(), data.nu());
+  }
   if (task) {
     data = task->training_data(a.alg, data, a.seed ^ 0xa5a5);
     std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), a.alg, data.size());
@@ -87,9 +101,11 @@ void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "Train a BC or Stable-BC policy on a dataset");
   auto& f = a->flags;
-  cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)")->required();
+  cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)");
+  cmd->add_option("--demos", a->demos, "Demonstrations, for algorithms that collect their own data (dart)")
+      ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")
-      ->check(CLI::IsMember({"intersection"}));
+      ->check(CLI::IsMember(tasks::task_list()));
   cmd->add_option("--alg", a->alg, "Algorithm: bc, stable_bc; with --task also the task's (e.g. ccil)")
       ->capture_default_str();
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,

@@ -9,6 +9,8 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -73,29 +75,97 @@ std::string record_path(const std::string& out, const RunKey& k) {
   return fmt::format("{}/runs/{}/demos{}_rep{}.json", out, k.algorithm, k.demos, k.rep);
 }
 
-datasets::Dataset demonstrations(const tasks::Task& task, const std::string& out, int64_t demos,
-                                 int64_t rep, uint64_t seed, double* seconds) {
-  const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", out, demos, rep);
+// One lock per data file: jobs that need the same pool wait for the one
+// that collects it instead of collecting it twice.
+class DataLocks {
+ public:
+  std::shared_ptr<std::mutex> lock_for(const std::string& path) {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto& m = locks_[path];
+    if (!m) m = std::make_shared<std::mutex>();
+    return m;
+  }
+
+ private:
+  std::mutex mu_;
+  std::map<std::string, std::shared_ptr<std::mutex>> locks_;
+};
+
+struct RunData {
+  datasets::Dataset demos;
+  uint64_t seed = 0;
+  double seconds = 0;
+};
+
+// The run's demonstrations. Plain tasks collect per (demos, rep); tasks whose
+// demonstrations are nested collect the largest count once per repetition
+// and every run takes its first episodes; algorithms that collect their own
+// data (DART) do the same with rounds at the requested demo counts.
+RunData run_data(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, DataLocks& locks,
+                 std::ostream& log, std::mutex& log_mu) {
+  RunData d;
   const auto start = Clock::now();
-  if (fs::exists(path)) {
-    auto d = datasets::load_csv(path, task.csv_options());
-    *seconds = seconds_since(start);
+  const bool own = task.collects_own_data(key.algorithm);
+  if (!own && !task.nested_demos()) {
+    d.seed = data_seed(o.seed, key.demos, key.rep);
+    const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", o.out_dir, key.demos, key.rep);
+    auto lock = locks.lock_for(path);
+    std::lock_guard<std::mutex> guard(*lock);
+    if (fs::exists(path)) {
+      d.demos = datasets::load_csv(path, task.csv_options());
+    } else {
+      d.demos = task.collect(key.demos, d.seed, nullptr);
+      datasets::save_csv(d.demos, path);
+    }
+    d.seconds = seconds_since(start);
     return d;
   }
-  auto d = task.collect(demos, seed, nullptr);
-  datasets::save_csv(d, path);  // atomic: two jobs writing the same file is harmless
-  *seconds = seconds_since(start);
+  std::vector<int64_t> rounds = o.demos;
+  std::sort(rounds.begin(), rounds.end());
+  rounds.erase(std::unique(rounds.begin(), rounds.end()), rounds.end());
+  std::string name = "expert";
+  if (own) {
+    name = key.algorithm + "_rounds";
+    for (size_t i = 0; i < rounds.size(); ++i) name += (i ? "-" : "") + std::to_string(rounds[i]);
+  }
+  d.seed = data_seed(o.seed, 0, key.rep) ^ (own ? 0xda27ull : 0ull);
+  const std::string path = fmt::format("{}/data/{}_rep{}.csv", o.out_dir, name, key.rep);
+  auto lock = locks.lock_for(path);
+  std::lock_guard<std::mutex> guard(*lock);
+  datasets::Dataset pool;
+  if (fs::exists(path)) pool = datasets::load_csv(path, task.csv_options());
+  if (!pool.x.defined() || pool.num_episodes() < key.demos) {
+    {
+      std::lock_guard<std::mutex> l(log_mu);
+      log << fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name, key.rep,
+                         rounds.back(), key.id());
+      log.flush();
+    }
+    pool = own ? task.collect_own(key.algorithm, rounds, d.seed,
+                                  fmt::format("{}/data/{}_rep{}_work", o.out_dir, name, key.rep), o.epochs,
+                                  nullptr)
+               : task.collect(rounds.back(), d.seed, nullptr);
+    datasets::save_csv(pool, path);
+    std::lock_guard<std::mutex> l(log_mu);
+    log << fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start));
+    log.flush();
+  }
+  d.demos = datasets::first_episodes(pool, key.demos);
+  d.seconds = seconds_since(start);
   return d;
 }
 
-RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key) {
+RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, DataLocks& locks,
+                  std::ostream& log, std::mutex& log_mu) {
   RunRecord r;
   r.task = task.name();
   r.key = key;
-  r.data_seed = data_seed(o.seed, key.demos, key.rep);
   r.train_seed = train_seed(o.seed, key.rep);
   r.eval_seed = eval_seed(o.seed, key.rep);
-  const auto demos = demonstrations(task, o.out_dir, key.demos, key.rep, r.data_seed, &r.collect_seconds);
+  const auto run = run_data(task, o, key, locks, log, log_mu);
+  r.data_seed = run.seed;
+  r.collect_seconds = run.seconds;
+  const auto& demos = run.demos;
 
   auto config = task.train_config(key.algorithm);
   config.seed = r.train_seed;
@@ -167,6 +237,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   log.flush();
 
   const size_t finished_before = records.size();
+  DataLocks locks;
   std::mutex mu;
   std::atomic<size_t> next{0};
   size_t done = 0, running = 0;
@@ -182,7 +253,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         ++running;
       }
       try {
-        auto record = execute(task, o, todo[i]);
+        auto record = execute(task, o, todo[i], locks, log, mu);
         save_record(record, record_path(o.out_dir, todo[i]));
         std::lock_guard<std::mutex> lock(mu);
         --running;

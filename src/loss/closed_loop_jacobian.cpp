@@ -9,8 +9,9 @@ torch::Tensor batched_jacobian(const std::function<torch::Tensor(const torch::Te
   TORCH_CHECK(in.dim() == 2 && n_out > 0, "batched_jacobian: expected in [B, n] and n_out > 0, got ",
               in.sizes(), " and ", n_out);
   const int64_t batch = in.size(0), n_in = in.size(1);
-  // Block k of the stacked batch carries the k-th output's backward seed.
-  auto stacked = in.detach().repeat({n_out, 1}).requires_grad_(true);
+  // Block k of the stacked batch carries the k-th output's backward seed. An
+  // input with a history keeps it (the Jacobian then also depends on it).
+  auto stacked = in.requires_grad() ? in.repeat({n_out, 1}) : in.detach().repeat({n_out, 1}).requires_grad_(true);
   auto out = fn(stacked);
   TORCH_CHECK(out.dim() == 2 && out.size(0) == n_out * batch && out.size(1) == n_out,
               "batched_jacobian: fn returned ", out.sizes(), ", expected [", n_out * batch, ", ", n_out, "]");
@@ -38,6 +39,32 @@ ClosedLoopJacobian closed_loop_jacobian(const PolicyFn& policy, const dynamics::
   if (include_environment)
     TORCH_CHECK(dyn.ny_modelled() == ny, "closed_loop_jacobian: dynamics '", dyn.name(),
                 "' models ", dyn.ny_modelled(), " environment states, the state has ", ny);
+  const int64_t n_f = include_environment ? nx + ny : nx;
+  // With fewer actions than closed-loop outputs (the quadrotor: 3 vs 6) the
+  // chain rule is cheaper: stack the policy nu times for J = dpi/ds, stack
+  // only the small dynamics n_f times for dF/d(s, u) at u = pi(s) (keeping
+  // u's history: dF/du depends on u), then A = dF/ds + dF/du J. Exact, like
+  // the direct route below, which stacks the policy n_f times.
+  const int64_t nu = dyn.nu();
+  if (nu < n_f) {
+    torch::Tensor action;
+    const auto pi = [&](const torch::Tensor& s) {
+      action = policy(s);
+      return action;
+    };
+    auto j_pi = batched_jacobian(pi, state, nu, create_graph);  // [B, nu, ns]
+    auto u = action.narrow(0, 0, state.size(0));
+    const int64_t ns = state.size(1);
+    const auto dynamics = [&](const torch::Tensor& z) {
+      auto s = z.narrow(1, 0, ns), a = z.narrow(1, ns, nu), x = s.narrow(1, 0, nx);
+      auto f = dyn.f(x, a);
+      return include_environment ? torch::cat({f, dyn.g(x, s.narrow(1, nx, ny), a)}, /*dim=*/1) : f;
+    };
+    auto z = torch::cat({state.detach().to(u.scalar_type()), u}, /*dim=*/1);
+    auto j_f = batched_jacobian(dynamics, z, n_f, create_graph);  // [B, n_f, ns + nu]
+    auto jacobian = j_f.narrow(2, 0, ns) + torch::bmm(j_f.narrow(2, ns, nu), j_pi);
+    return {jacobian, u};
+  }
   torch::Tensor action;  // pi of the stacked batch, kept for the caller's MSE
   const auto closed_loop = [&](const torch::Tensor& s) {
     action = policy(s);
@@ -45,7 +72,7 @@ ClosedLoopJacobian closed_loop_jacobian(const PolicyFn& policy, const dynamics::
     auto f = dyn.f(x, action);
     return include_environment ? torch::cat({f, dyn.g(x, s.narrow(1, nx, ny), action)}, /*dim=*/1) : f;
   };
-  auto jacobian = batched_jacobian(closed_loop, state, include_environment ? nx + ny : nx, create_graph);
+  auto jacobian = batched_jacobian(closed_loop, state, n_f, create_graph);
   return {jacobian, action.narrow(0, 0, state.size(0))};
 }
 

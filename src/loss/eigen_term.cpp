@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -58,20 +60,28 @@ std::vector<SampleScreen> screen(const torch::Tensor& a) {
   auto ad = a.detach().to(torch::kFloat64).contiguous();
   const double* p = ad.data_ptr<double>();
   std::vector<SampleScreen> out(static_cast<size_t>(batch));
-  std::vector<int64_t> general;  // finite samples that need LAPACK
+  // Larger matrices: Eigen's real Schur (no eigenvectors) with one solver
+  // reused for the batch; for these sizes several times cheaper than
+  // LAPACK's geev through torch. The screen only classifies: the
+  // differentiable eigenvalues still come from torch::linalg::eigvals.
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd m(n, n);
   for (int64_t b = 0; b < batch; ++b) {
-    const double* m = p + b * n * n;
-    out[b].finite = std::all_of(m, m + n * n, [](double v) { return std::isfinite(v); });
+    const double* mb = p + b * n * n;
+    out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
     if (!out[b].finite) continue;
-    if (n == 2) out[b] = screen_2x2(m);
-    else general.push_back(b);
-  }
-  if (!general.empty()) {
-    // eigvals on a NaN input can crash LAPACK: only finite samples get here.
-    auto idx = torch::from_blob(general.data(), {static_cast<int64_t>(general.size())}, torch::kLong);
-    auto eig = torch::linalg::eigvals(ad.index_select(0, idx)).contiguous();
-    const auto* e = reinterpret_cast<const std::complex<double>*>(eig.data_ptr<c10::complex<double>>());
-    for (size_t k = 0; k < general.size(); ++k) out[general[k]] = screen_eigenvalues(e + k * n, n);
+    if (n == 2) {
+      out[b] = screen_2x2(mb);
+      continue;
+    }
+    m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
+    solver.compute(m, /*computeEigenvectors=*/false);
+    if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample
+      out[b].finite = false;
+      continue;
+    }
+    const auto& eig = solver.eigenvalues();
+    out[b] = screen_eigenvalues(eig.data(), n);
   }
   return out;
 }

@@ -1,12 +1,26 @@
 #include "src/stats/summary.h"
 
+#include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
 
 namespace stablebc::stats {
+
+Interval wilson_interval(int64_t successes, int64_t n, double alpha) {
+  if (n <= 0) return {};
+  if (successes < 0 || successes > n || !(alpha > 0 && alpha < 1))
+    throw std::invalid_argument("wilson_interval: need 0 <= successes <= n and 0 < alpha < 1");
+  const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), alpha / 2));
+  const double nn = static_cast<double>(n), p = static_cast<double>(successes) / nn;
+  const double denom = 1 + z * z / nn;
+  const double centre = (p + z * z / (2 * nn)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();

@@ -25,6 +25,7 @@ class IntersectionTask final : public Task {
   std::vector<std::string> default_algorithms() const override {
     return {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
   }
+  std::vector<int64_t> default_demos() const override { return {2, 5, 10, 20}; }
   std::vector<int> test_cases() const override { return {1, 2, 3}; }
   std::string test_name(int test_case) const override;
   std::string metric_name() const override { return "total cost"; }

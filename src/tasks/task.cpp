@@ -4,8 +4,14 @@
 
 #include "src/common/error.h"
 #include "src/tasks/intersection_task.h"
+#include "src/tasks/quadrotor_task.h"
 
 namespace stablebc::tasks {
+
+datasets::Dataset Task::collect_own(const std::string& algorithm, const std::vector<int64_t>&, uint64_t,
+                                    const std::string&, int64_t, std::ostream*) const {
+  throw UsageError("task " + name() + ": algorithm '" + algorithm + "' trains on the expert's demonstrations");
+}
 
 void Task::check_algorithm(const std::string& algorithm) const {
   const auto algs = algorithms();
@@ -28,7 +34,13 @@ void Task::check_policy(const models::ExportedPolicy& policy) const {
   policy.expect_dimensions(nx(), ny(), nu());
 }
 
-std::string task_names() { return "intersection"; }
+std::vector<std::string> task_list() { return {"intersection", "quadrotor"}; }
+
+std::string task_names() {
+  std::string s;
+  for (const auto& t : task_list()) s += (s.empty() ? "" : ", ") + t;
+  return s;
+}
 
 std::string resolve_ccil_variant(const std::string& algorithm, const std::string& ccil_dynamics) {
   if (ccil_dynamics == "known") return algorithm;
@@ -41,6 +53,7 @@ std::string resolve_ccil_variant(const std::string& algorithm, const std::string
 
 std::unique_ptr<Task> make_task(const std::string& name) {
   if (name == "intersection") return std::make_unique<IntersectionTask>();
+  if (name == "quadrotor") return std::make_unique<QuadrotorTask>();
   throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");
 }
 

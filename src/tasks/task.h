@@ -7,6 +7,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "datasets/csv_format.h"
@@ -22,6 +23,7 @@ struct EvalOptions {
   uint64_t seed = 0;         // starts and every random draw of the rollouts
   std::string plot_path;     // optional PNG of a few rollouts
   int64_t plotted = 6;       // rollouts drawn in the plot
+  double action_noise = -1;  // test-time action noise where the task has one; < 0: the task's
 };
 
 struct EvalResult {
@@ -29,6 +31,8 @@ struct EvalResult {
   std::string test_name;
   std::vector<double> scores;  // one per rollout
   double mean = 0, sem = 0;
+  // Further figures of the evaluation (e.g. failure counts), in display order.
+  std::vector<std::pair<std::string, double>> details;
 };
 
 class Task {
@@ -41,6 +45,8 @@ class Task {
   virtual std::vector<std::string> algorithms() const = 0;
   // What `reproduce` runs when no algorithms are named (the paper's comparison).
   virtual std::vector<std::string> default_algorithms() const { return algorithms(); }
+  // The demonstration counts of the paper's figure (`reproduce` without --demos).
+  virtual std::vector<int64_t> default_demos() const = 0;
   virtual std::vector<int> test_cases() const = 0;
   virtual std::string test_name(int test_case) const = 0;
   virtual std::string metric_name() const = 0;  // e.g. "total cost"
@@ -55,6 +61,25 @@ class Task {
                                           const datasets::Dataset& demos, uint64_t seed) const = 0;
   virtual EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const = 0;
 
+  // True when collect(d, seed) is the first d episodes of collect(D, seed) for
+  // d < D: the experiment runner then collects once per repetition.
+  virtual bool nested_demos() const { return false; }
+  // True for algorithms that collect their own data (DART's noise-injected
+  // rounds) instead of training on the expert's plain demonstrations.
+  virtual bool collects_own_data(const std::string& /*algorithm*/) const { return false; }
+  // That data: rounds of demonstrations ending at each count of `rounds`
+  // (ascending; the last is the total). Intermediate learners go to
+  // `work_dir`. The first d episodes of the result are the result for the
+  // rounds up to d. learner_epochs > 0 overrides the learners' training
+  // epochs. Only for algorithms where collects_own_data() is true.
+  // The rounds collect_own uses for `demos` demonstrations when run alone.
+  virtual std::vector<int64_t> collection_rounds(const std::string& /*algorithm*/, int64_t demos) const {
+    return {demos};
+  }
+  virtual datasets::Dataset collect_own(const std::string& algorithm, const std::vector<int64_t>& rounds,
+                                        uint64_t seed, const std::string& work_dir,
+                                        int64_t learner_epochs, std::ostream* log) const;
+
   // Throws UsageError unless `algorithm` is one of algorithms().
   void check_algorithm(const std::string& algorithm) const;
   // Loading options that insist on this task's nx, ny and nu.
@@ -63,7 +88,8 @@ class Task {
   void check_policy(const models::ExportedPolicy& policy) const;
 };
 
-std::string task_names();  // for help texts
+std::string task_names();               // for help texts
+std::vector<std::string> task_list();  // for CLI checks
 
 // The algorithm name a task knows for `algorithm` given --ccil-dynamics
 // ("known": as is; "learned": ccil -> ccil_learned, ccil_stable_bc ->
