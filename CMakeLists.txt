@@ -16,6 +16,7 @@ find_package(OpenMP REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 # ---- core library: datasets, dynamics, loss, models, training --------------
 add_library(stablebc_core STATIC
@@ -34,13 +35,16 @@ add_library(stablebc_core STATIC
   src/loss/stable_bc_loss.cpp
   models/policy.cpp
   models/torchscript_export.cpp
+  models/autoencoder.cpp
   src/training/trainer.cpp
   src/training/checkpoint.cpp
   src/training/demo_data.cpp
   src/training/stability_report.cpp
   src/training/train_run.cpp
+  src/training/autoencoder_training.cpp
   src/envs/intersection.cpp
   src/envs/quadrotor_room.cpp
+  src/envs/point_mass.cpp
   src/experts/boltzmann_expert.cpp
   src/experts/mppi.cpp
   src/augment/ccil.cpp
@@ -50,6 +54,7 @@ add_library(stablebc_core STATIC
   src/tasks/quadrotor_flights.cpp
   src/tasks/quadrotor_task.cpp
   src/tasks/quadrotor_dart.cpp
+  src/tasks/visual_task.cpp
   src/stats/summary.cpp
   src/plot/gnuplot.cpp
   src/experiments/run_record.cpp
@@ -57,10 +62,11 @@ add_library(stablebc_core STATIC
   src/experiments/summary_report.cpp
 )
 target_include_directories(stablebc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(stablebc_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_features(stablebc_core PUBLIC cxx_std_17)
 target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Boost::headers
-                      Threads::Threads Eigen3::Eigen)
+                      Threads::Threads Eigen3::Eigen ${OpenCV_LIBS})
 stablebc_set_warnings(stablebc_core)
 
 # ---- the stablebc command line ----------------------------------------------

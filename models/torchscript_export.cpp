@@ -14,13 +14,23 @@ namespace {
 
 // The forward's source: TorchScript inside define() cannot resolve
 // torch.nn.functional, so layers are written with torch.matmul.
-std::string forward_source(size_t n_layers, Activation activation) {
+std::string forward_source(size_t n_layers, Activation activation, size_t n_encoder_layers) {
   const char* act = activation == Activation::kReLU ? "torch.relu" : "torch.tanh";
   std::string src =
       "def forward(self, state: Tensor) -> Tensor:\n"
       "    assert state.dim() == 2 and state.size(1) == self.nx + self.ny, "
       "'policy expects state [B, nx + ny]'\n"
-      "    h = (state.to(self.input_mean.dtype) - self.input_mean) / self.input_std\n";
+      "    s = state.to(self.input_mean.dtype)\n";
+  if (n_encoder_layers > 0) {  // s = (x, pixels) -> (x, E(pixels))
+    src += "    e = s.narrow(1, self.nx, self.ny) / self.pixel_scale\n";
+    for (size_t i = 0; i < n_encoder_layers; ++i) {
+      const std::string affine = fmt::format("torch.matmul(e, self.ew{}.t()) + self.eb{}", i, i);
+      src += i + 1 < n_encoder_layers ? fmt::format("    e = torch.relu({})\n", affine)
+                                      : fmt::format("    e = {}\n", affine);
+    }
+    src += "    s = torch.cat([s.narrow(1, 0, self.nx), e], 1)\n";
+  }
+  src += "    h = (s - self.input_mean) / self.input_std\n";
   for (size_t i = 0; i < n_layers; ++i) {
     const std::string affine = fmt::format("torch.matmul(h, self.w{}.t()) + self.b{}", i, i);
     if (i + 1 < n_layers)
@@ -40,7 +50,11 @@ void export_policy(Policy& policy, const ExportInfo& info, const std::string& pa
   const auto& opt = policy->options();
   const auto f32 = torch::kFloat32;
   m.register_attribute("nx", c10::IntType::get(), opt.nx());
-  m.register_attribute("ny", c10::IntType::get(), opt.ny());
+  const int64_t ny = info.encoder ? info.encoder->options().input() : opt.ny();
+  if (info.encoder && info.encoder->options().latent() != opt.ny())
+    throw InputError(fmt::format("export: the encoder's code has {} values, the policy expects {}",
+                                 info.encoder->options().latent(), opt.ny()));
+  m.register_attribute("ny", c10::IntType::get(), ny);
   m.register_attribute("nu", c10::IntType::get(), opt.nu());
   m.register_attribute("algorithm", c10::StringType::get(), info.algorithm);
   m.register_attribute("dynamics", c10::StringType::get(), info.dynamics);
@@ -54,7 +68,17 @@ void export_policy(Policy& policy, const ExportInfo& info, const std::string& pa
     m.register_parameter("w" + std::to_string(i), layers[i]->weight.detach().to(f32).clone(), false);
     m.register_parameter("b" + std::to_string(i), layers[i]->bias.detach().to(f32).clone(), false);
   }
-  m.define(forward_source(layers.size(), opt.activation()));
+  size_t n_encoder = 0;
+  if (info.encoder) {
+    const auto& enc = info.encoder->encoder_layers();
+    n_encoder = enc.size();
+    m.register_buffer("pixel_scale", torch::tensor(info.encoder->options().pixel_scale(), f32));
+    for (size_t i = 0; i < enc.size(); ++i) {
+      m.register_parameter("ew" + std::to_string(i), enc[i]->weight.detach().to(f32).clone(), false);
+      m.register_parameter("eb" + std::to_string(i), enc[i]->bias.detach().to(f32).clone(), false);
+    }
+  }
+  m.define(forward_source(layers.size(), opt.activation(), n_encoder));
   write_atomically(path, [&](const std::string& tmp) { m.save(tmp); });
 }
 

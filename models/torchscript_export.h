@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "models/autoencoder.h"
 #include "models/policy.h"
 
 namespace torch::jit {
@@ -21,6 +22,10 @@ struct ExportInfo {
   std::string algorithm;  // e.g. "bc", "stable_bc"
   std::string dynamics;   // e.g. "single_integrator"
   std::string task;       // e.g. "generic", "intersection"
+  // With an encoder (the visual task's frozen autoencoder), the exported
+  // forward takes (x, raw pixels) and feeds (x, E(pixels)) to the policy;
+  // the file's ny is then the pixel count.
+  AutoencoderImpl* encoder = nullptr;
 };
 
 // Writes the module to `path` atomically.

@@ -16,6 +16,7 @@ add_executable(stablebc_tests
   test_stats.cpp
   test_reproduce.cpp
   test_quadrotor.cpp
+  test_visual.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(stablebc_tests PRIVATE

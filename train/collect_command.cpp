@@ -9,7 +9,9 @@
 #include "datasets/csv_format.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
+#include "src/common/error.h"
 #include "src/tasks/task.h"
+#include "src/tasks/visual_task.h"
 
 namespace stablebc::cli {
 namespace {
@@ -18,7 +20,7 @@ struct CollectArgs {
   std::string task = "intersection";
   int64_t demos = 10;
   uint64_t seed = 0;
-  std::string out;
+  std::string out, contact_sheet;
 };
 
 void run_collect(const CollectArgs& a) {
@@ -26,6 +28,12 @@ void run_collect(const CollectArgs& a) {
   const auto start = std::chrono::steady_clock::now();
   const auto data = task->collect(a.demos, a.seed, &std::cout);
   datasets::save_csv(data, a.out);
+  if (!a.contact_sheet.empty()) {
+    const auto* visual = dynamic_cast<const tasks::VisualTask*>(task.get());
+    if (!visual) throw UsageError("--contact-sheet is for --task visual (its goal images)");
+    visual->write_contact_sheet(data, a.contact_sheet);
+    std::cout << "wrote " << a.contact_sheet << "\n";
+  }
   std::cout << fmt::format("{}: {} demonstrations, {} rows -> {} ({:.1f} s)\n", task->name(), a.demos,
                            data.size(), a.out,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -37,7 +45,9 @@ void add_collect_command(CLI::App& app) {
   auto a = std::make_shared<CollectArgs>();
   auto* cmd = app.add_subcommand("collect", "Collect expert demonstrations of a task");
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
-  cmd->add_option("--demos", a->demos, "Demonstrations")->check(positive())->capture_default_str();
+  cmd->add_option("--demos,--points", a->demos, "Demonstrations (visual: independent points)")
+      ->check(positive())->capture_default_str();
+  cmd->add_option("--contact-sheet", a->contact_sheet, "Visual: write a PNG of example goal images");
   cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
   cmd->add_option("--out", a->out, "Output CSV")->required();
   cmd->callback([a] { run_collect(*a); });

@@ -20,7 +20,7 @@ namespace stablebc::cli {
 namespace {
 
 struct TrainArgs {
-  std::string task, data, out = "results/train";
+  std::string task, data, out = "results/train", autoencoder;
   std::string alg = "bc", dynamics = "single_integrator", ccil_dynamics = "known";
   std::string hidden = "64,64", activation = "relu", normalization = "data", reduction = "sum";
   bool model_based = false, resume = false;
@@ -67,7 +67,11 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task) {
 void run_train(TrainArgs a) {
   a.alg = tasks::resolve_ccil_variant(a.alg, a.ccil_dynamics);
   const auto task = a.task.empty() ? nullptr : tasks::make_task(a.task);
-  const auto config = resolve(a, task.get());
+  auto config = resolve(a, task.get());
+  if (!a.autoencoder.empty()) {
+    if (!task || task->name() != "visual") throw UsageError("--autoencoder is for --task visual");
+    config.encoder_path = a.autoencoder;
+  }
   datasets::Dataset data;
   if (task && task->collects_own_data(a.alg)) {
     // e.g. DART: its own noise-injected rounds of expert data, kept beside the policy.
@@ -82,6 +86,7 @@ void run_train(TrainArgs a) {
     if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
     if (a.demos > 0) throw UsageError("--demos is only for algorithms that collect their own data (dart)");
     data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
+    if (task) task->validate_data(data, a.data);
     std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
                              data.num_episodes(), data.nx(), data.ny(), data.nu());
   }
@@ -89,6 +94,7 @@ void run_train(TrainArgs a) {
     data = task->training_data(a.alg, data, a.seed ^ 0xa5a5);
     std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), a.alg, data.size());
   }
+  if (task) task->prepare(config, data, a.out, &std::cout);  // e.g. the visual task's autoencoder
   const auto result = training::run_training(config, data, &std::cout);
   const auto& last = result.history.back();
   std::cout << fmt::format("final loss {:.5g} (mse {:.5g}); wrote {} and {}/loss_curve.csv\n",
@@ -102,6 +108,8 @@ void add_train_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train a BC or Stable-BC policy on a dataset");
   auto& f = a->flags;
   cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)");
+  cmd->add_option("--autoencoder", a->autoencoder,
+                  "Visual: a trained autoencoder.pt to reuse (default: train one into OUT)");
   cmd->add_option("--demos", a->demos, "Demonstrations, for algorithms that collect their own data (dart)")
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")

@@ -174,6 +174,12 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   config.trainer.checkpoint_every = std::max<int64_t>(1, config.trainer.epochs / 8);
   config.out_dir = fmt::format("{}/runs/{}/demos{}_rep{}", o.out_dir, key.algorithm, key.demos, key.rep);
   config.resume = true;  // an interrupted training continues from its checkpoint
+  {  // task work shared by the repetition's algorithms (the visual autoencoder)
+    const std::string work = fmt::format("{}/data/demos{}_rep{}_prepared", o.out_dir, key.demos, key.rep);
+    auto lock = locks.lock_for(work);
+    std::lock_guard<std::mutex> guard(*lock);
+    task.prepare(config, demos, work, nullptr);
+  }
   const auto train_start = Clock::now();
   const auto data = task.training_data(key.algorithm, demos, r.data_seed ^ 0xa5a5);
   const auto trained = training::run_training(config, data, nullptr);

@@ -5,6 +5,7 @@
 #include "src/common/error.h"
 #include "src/tasks/intersection_task.h"
 #include "src/tasks/quadrotor_task.h"
+#include "src/tasks/visual_task.h"
 
 namespace stablebc::tasks {
 
@@ -31,10 +32,14 @@ datasets::CsvLoadOptions Task::csv_options() const {
 }
 
 void Task::check_policy(const models::ExportedPolicy& policy) const {
+  const auto& task = policy.info().task;
+  const auto known = task_list();
+  if (task != name() && std::find(known.begin(), known.end(), task) != known.end())
+    throw InputError("policy was exported for task '" + task + "', not '" + name() + "'");
   policy.expect_dimensions(nx(), ny(), nu());
 }
 
-std::vector<std::string> task_list() { return {"intersection", "quadrotor"}; }
+std::vector<std::string> task_list() { return {"intersection", "quadrotor", "visual"}; }
 
 std::string task_names() {
   std::string s;
@@ -54,6 +59,7 @@ std::string resolve_ccil_variant(const std::string& algorithm, const std::string
 std::unique_ptr<Task> make_task(const std::string& name) {
   if (name == "intersection") return std::make_unique<IntersectionTask>();
   if (name == "quadrotor") return std::make_unique<QuadrotorTask>();
+  if (name == "visual") return std::make_unique<VisualTask>();
   throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");
 }
 

@@ -61,6 +61,15 @@ class Task {
                                           const datasets::Dataset& demos, uint64_t seed) const = 0;
   virtual EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const = 0;
 
+  // Work before training on `demos` (the visual task trains its autoencoder
+  // into work_dir, or reuses the one there or in config.encoder_path, and
+  // points config.encoder_path at it). Progress to `log` (may be null).
+  virtual void prepare(training::TrainRunConfig& /*config*/, const datasets::Dataset& /*demos*/,
+                       const std::string& /*work_dir*/, std::ostream* /*log*/) const {}
+  // Throws InputError naming `source` when loaded data breaks the task's
+  // rules beyond its dimensions (e.g. pixel values outside 0..255).
+  virtual void validate_data(const datasets::Dataset& /*data*/, const std::string& /*source*/) const {}
+
   // True when collect(d, seed) is the first d episodes of collect(D, seed) for
   // d < D: the experiment runner then collects once per repetition.
   virtual bool nested_demos() const { return false; }

@@ -58,6 +58,7 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
       {"epochs", t.epochs},
       {"batch_size", batch_size},
       {"val_fraction", c.val_fraction},
+      {"encoder", c.encoder_path},
       {"seed", c.seed},
       {"train_rows", n_train},
       {"validation_rows", n_val},
@@ -65,8 +66,20 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
   return j.dump(2) + "\n";
 }
 
-TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std::ostream* log) {
+TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std::ostream* log) {
   resolve_algorithm(c);
+  // With an encoder the policy learns on the codes of y.
+  models::Autoencoder encoder{nullptr};
+  datasets::Dataset data = raw;
+  if (!c.encoder_path.empty()) {
+    encoder = models::load_autoencoder(c.encoder_path);
+    if (encoder->options().input() != raw.ny())
+      throw InputError(fmt::format("{}: the autoencoder takes {} pixels, the data has {} y columns",
+                                   c.encoder_path, encoder->options().input(), raw.ny()));
+    torch::NoGradGuard no_grad;
+    encoder->eval();
+    data.y = encoder->encode(raw.y.to(torch::kFloat32)).to(torch::kFloat64).contiguous();
+  }
   const auto dyn = dynamics::make_dynamics(c.dynamics, data.nx());
   if (dyn->nx() != data.nx() || dyn->nu() != data.nu())
     throw InputError(fmt::format("dynamics '{}' has nx={}, nu={} but the data has nx={}, nu={}",
@@ -107,7 +120,8 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& data, std
   result.history = trainer.fit(split.train, split.validation, c.resume);
   write_text_atomically(c.out_dir + "/loss_curve.csv", history_csv(result.history));
   result.policy_path = c.out_dir + "/policy.pt";
-  models::export_policy(policy, {label, c.dynamics, c.task}, result.policy_path);
+  models::export_policy(policy, {label, c.dynamics, c.task, encoder ? encoder.get() : nullptr},
+                        result.policy_path);
   result.policy = policy;
   return result;
 }

@@ -32,6 +32,9 @@ struct TrainRunConfig {
   std::vector<double> input_mean, input_std;      // fixed normalisation (overrides kData)
   std::vector<double> output_scale, output_offset;  // output map; empty = identity
   double val_fraction = 0.0;                // episodes held out for validation
+  // A frozen autoencoder (models/autoencoder.h): the policy is trained on
+  // (x, E(y)) and exported with the encoder inside, so it takes (x, y).
+  std::string encoder_path;
   uint64_t seed = 0;                        // weights, split and shuffling
   TrainerOptions trainer;                   // optimiser, epochs, lambdas, logging
   std::string out_dir = "results/train";
