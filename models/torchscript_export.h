@@ -47,6 +47,7 @@ class ExportedPolicy {
   ExportedPolicy& operator=(ExportedPolicy&&) noexcept;
 
   const ExportedPolicyInfo& info() const { return info_; }
+  const std::string& path() const { return path_; }
   // state [B, nx + ny] (any float dtype) -> action [B, nu], float32.
   torch::Tensor forward(const torch::Tensor& state);
   // Throws InputError if the policy does not have these dimensions.

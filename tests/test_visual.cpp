@@ -106,11 +106,15 @@ TEST(VisualTask, BadDataAndForeignPoliciesGetClearErrors) {
   csv += ",0,0\n";
   stablebc::testing::write_file(dir.file("short.csv"), csv);
   EXPECT_THROW_WITH(datasets::load_csv(dir.file("short.csv"), task.csv_options()), InputError, "short.csv", "441");
-  // a policy of another task
+  // a policy of another task: other dimensions, or the same ones under another task's name
   models::Policy other(models::PolicyOptions(2, 2, 2).hidden({4}));
   models::export_policy(other, {"bc", "single_integrator", "intersection"}, dir.file("other.pt"));
   models::ExportedPolicy exported(dir.file("other.pt"));
-  EXPECT_THROW_WITH(task.evaluate(exported, {}), InputError, "intersection", "not 'visual'");
+  EXPECT_THROW_WITH(task.evaluate(exported, {}), InputError, "other.pt", "ny=2", "expected nx=2, ny=441");
+  models::Policy same(models::PolicyOptions(2, 441, 2).hidden({4}));
+  models::export_policy(same, {"bc", "single_integrator", "intersection"}, dir.file("same.pt"));
+  models::ExportedPolicy renamed(dir.file("same.pt"));
+  EXPECT_THROW_WITH(task.evaluate(renamed, {}), InputError, "same.pt", "task 'intersection'", "not 'visual'");
 }
 
 TEST(VisualTask, TrainsTheAutoencoderOnceAndReproducesEndToEnd) {

@@ -32,11 +32,11 @@ datasets::CsvLoadOptions Task::csv_options() const {
 }
 
 void Task::check_policy(const models::ExportedPolicy& policy) const {
+  policy.expect_dimensions(nx(), ny(), nu());
   const auto& task = policy.info().task;
   const auto known = task_list();
   if (task != name() && std::find(known.begin(), known.end(), task) != known.end())
-    throw InputError("policy was exported for task '" + task + "', not '" + name() + "'");
-  policy.expect_dimensions(nx(), ny(), nu());
+    throw InputError(policy.path() + ": policy was exported for task '" + task + "', not '" + name() + "'");
 }
 
 std::vector<std::string> task_list() { return {"intersection", "quadrotor", "visual"}; }
