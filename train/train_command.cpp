@@ -75,16 +75,16 @@ void run_train(TrainArgs a) {
   datasets::Dataset data;
   if (task && task->collects_own_data(a.alg)) {
     // e.g. DART: its own noise-injected rounds of expert data, kept beside the policy.
+    if (!a.data.empty()) throw UsageError("--alg " + a.alg + " collects its own data: drop --data, give --demos N");
     if (a.demos <= 0) throw UsageError("--alg " + a.alg + " collects its own data: give --demos N");
-    if (!a.data.empty()) throw UsageError("--alg " + a.alg + " collects its own data: drop --data");
     data = task->collect_own(a.alg, task->collection_rounds(a.alg, a.demos), a.seed, a.out + "/" + a.alg,
                              a.given("--epochs") ? a.epochs : 0, &std::cout);
     datasets::save_csv(data, a.out + "/" + a.alg + "_data.csv");
     std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", a.alg, data.size(),
                              data.num_episodes(), a.out, a.alg);
   } else {
-    if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
     if (a.demos > 0) throw UsageError("--demos is only for algorithms that collect their own data (dart)");
+    if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
     data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
     if (task) task->validate_data(data, a.data);
     std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),

@@ -111,7 +111,8 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
         }
   }
   if (!tt.empty())
-    s += "\n## Paired t-tests (over repetitions; negative differences favour the first algorithm)\n\n"
+    s += fmt::format("\n## Paired t-tests (over repetitions; {} differences favour the first algorithm)\n\n",
+                     task.lower_is_better() ? "negative" : "positive") +
          "| comparison | demos | test | mean difference | t | df | p (two-sided) | p < 0.05 |\n"
          "|---|---|---|---|---|---|---|---|\n" + tt;
   return s;
@@ -156,13 +157,15 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   std::string xtics;
   for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
   cmds += fmt::format("set multiplot layout 1,{} title {}\n", tests.size(),
-                      plot::quoted(fmt::format("{}: {} against demonstrations (mean and SEM band over "
+                      plot::quoted(fmt::format("{}: {} against {} (mean and SEM band over "
                                                "repetitions; {} is better)",
-                                               task.name(), task.metric_name(),
+                                               task.name(), task.metric_name(), task.data_unit(),
                                                task.lower_is_better() ? "lower" : "higher")));
-  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset key top right\nset xlabel 'demonstrations'\n"
+  // curves rise with data when higher is better: keep the key out of their way
+  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset key {} right\nset xlabel {}\n"
                       "set ylabel {}\nset style fill transparent solid 0.2 noborder\n",
-                      xtics, plot::quoted(task.metric_name()));
+                      xtics, task.lower_is_better() ? "top" : "bottom", plot::quoted(task.data_unit()),
+                      plot::quoted(task.metric_name()));
   const double lo = static_cast<double>(*demos.begin()) * 0.85;
   const double hi = static_cast<double>(*demos.rbegin()) * 1.15;
   for (int t : tests) {
@@ -180,7 +183,8 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
     cmds += series + "\n";
   }
   cmds += "unset multiplot\n";
-  plot::render_png(png_path, cmds, 420 * static_cast<int>(tests.size()), 420);
+  // one panel per test; a single panel still needs room for the title
+  plot::render_png(png_path, cmds, std::max(760, 420 * static_cast<int>(tests.size())), 460);
 }
 
 }  // namespace stablebc::experiments

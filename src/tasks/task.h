@@ -45,6 +45,8 @@ class Task {
   virtual std::vector<std::string> algorithms() const = 0;
   // What `reproduce` runs when no algorithms are named (the paper's comparison).
   virtual std::vector<std::string> default_algorithms() const { return algorithms(); }
+  // What the data amounts count, for figures ("demonstrations", "data points").
+  virtual std::string data_unit() const { return "demonstrations"; }
   // The demonstration counts of the paper's figure (`reproduce` without --demos).
   virtual std::vector<int64_t> default_demos() const = 0;
   virtual std::vector<int> test_cases() const = 0;

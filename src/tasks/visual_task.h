@@ -29,6 +29,7 @@ class VisualTask final : public Task {
   int64_t nu() const override { return 2; }
   std::vector<std::string> algorithms() const override { return {"bc", "stable_bc"}; }
   std::vector<int64_t> default_demos() const override { return {100, 250, 500, 1000}; }
+  std::string data_unit() const override { return "data points"; }
   std::vector<int> test_cases() const override { return {1}; }
   std::string test_name(int test_case) const override;
   std::string metric_name() const override { return "final state error"; }
