@@ -25,12 +25,13 @@ struct CollectArgs {
 
 void run_collect(const CollectArgs& a) {
   const auto task = tasks::make_task(a.task);
+  const auto* visual = dynamic_cast<const tasks::VisualTask*>(task.get());
+  if (!a.contact_sheet.empty() && !visual)  // before any work is done or written
+    throw UsageError("--contact-sheet is for --task visual (its goal images)");
   const auto start = std::chrono::steady_clock::now();
   const auto data = task->collect(a.demos, a.seed, &std::cout);
   datasets::save_csv(data, a.out);
   if (!a.contact_sheet.empty()) {
-    const auto* visual = dynamic_cast<const tasks::VisualTask*>(task.get());
-    if (!visual) throw UsageError("--contact-sheet is for --task visual (its goal images)");
     visual->write_contact_sheet(data, a.contact_sheet);
     std::cout << "wrote " << a.contact_sheet << "\n";
   }
