@@ -7,6 +7,10 @@
 // Output folder layout:
 //   experiment.json                 the task this folder belongs to
 //   data/demos<D>_rep<R>.csv        demonstrations, shared by all algorithms
+//   data/expert_rep<R>.csv          instead, for tasks with nested demonstrations: the
+//                                   largest count, every run takes its first D episodes
+//   data/<alg>_rounds<..>_rep<R>.csv  data an algorithm collects itself (DART), same use
+//   data/demos<D>_rep<R>_prepared/  task work shared by the repetition (visual autoencoder)
 //   runs/<alg>/demos<D>_rep<R>/     policy.pt, checkpoint.pt, config.json, loss_curve.csv
 //   runs/<alg>/demos<D>_rep<R>.json the run record (experiments/run_record.h)
 //   summary.csv, summary.md, figures/<metric>_vs_demos.png
