@@ -109,12 +109,6 @@ training::TrainRunConfig QuadrotorTask::train_config(const std::string& algorith
   return c;
 }
 
-datasets::Dataset QuadrotorTask::training_data(const std::string& algorithm, const datasets::Dataset& demos,
-                                               uint64_t) const {
-  check_algorithm(algorithm);
-  return demos;
-}
-
 EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
   check_policy(policy);
   EvalResult r;

@@ -31,8 +31,6 @@ class QuadrotorTask final : public Task {
   // stream d (retrying new starts after a failure), so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_config(const std::string& algorithm) const override;
-  datasets::Dataset training_data(const std::string& algorithm, const datasets::Dataset& demos,
-                                  uint64_t seed) const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
 
   bool nested_demos() const override { return true; }

@@ -9,6 +9,12 @@
 
 namespace stablebc::tasks {
 
+datasets::Dataset Task::training_data(const std::string& algorithm, const datasets::Dataset& demos,
+                                     uint64_t) const {
+  check_algorithm(algorithm);
+  return demos;
+}
+
 datasets::Dataset Task::collect_own(const std::string& algorithm, const std::vector<int64_t>&, uint64_t,
                                     const std::string&, int64_t, std::ostream*) const {
   throw UsageError("task " + name() + ": algorithm '" + algorithm + "' trains on the expert's demonstrations");

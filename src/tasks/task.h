@@ -58,9 +58,10 @@ class Task {
   virtual datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const = 0;
   // The task's settings for `algorithm` (one of algorithms()), before user overrides.
   virtual training::TrainRunConfig train_config(const std::string& algorithm) const = 0;
-  // What `algorithm` trains on, made from the demonstrations.
+  // What `algorithm` trains on, made from the demonstrations; by default the
+  // demonstrations themselves (the intersection's CCIL augments them).
   virtual datasets::Dataset training_data(const std::string& algorithm,
-                                          const datasets::Dataset& demos, uint64_t seed) const = 0;
+                                          const datasets::Dataset& demos, uint64_t seed) const;
   virtual EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const = 0;
 
   // Work before training on `demos` (the visual task trains its autoencoder

@@ -121,12 +121,6 @@ training::TrainRunConfig VisualTask::train_config(const std::string& algorithm) 
   return c;
 }
 
-datasets::Dataset VisualTask::training_data(const std::string& algorithm, const datasets::Dataset& demos,
-                                            uint64_t) const {
-  check_algorithm(algorithm);
-  return demos;
-}
-
 void VisualTask::validate_data(const datasets::Dataset& data, const std::string& source) const {
   const auto y = data.y.contiguous();
   const double* p = y.data_ptr<double>();

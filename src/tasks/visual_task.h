@@ -39,8 +39,6 @@ class VisualTask final : public Task {
   // comes from stream i, so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_config(const std::string& algorithm) const override;
-  datasets::Dataset training_data(const std::string& algorithm, const datasets::Dataset& demos,
-                                  uint64_t seed) const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
   bool nested_demos() const override { return true; }
   // Trains the autoencoder on the demos' images into work_dir/autoencoder.pt
