@@ -136,13 +136,8 @@ void VisualTask::validate_data(const datasets::Dataset& data, const std::string&
 
 void VisualTask::prepare(training::TrainRunConfig& config, const datasets::Dataset& demos,
                          const std::string& work_dir, std::ostream* log) const {
-  if (!config.encoder_path.empty()) {  // the user's: only check that it fits
-    auto ae = models::load_autoencoder(config.encoder_path);
-    if (ae->options().input() != ny())
-      throw InputError(fmt::format("{}: the autoencoder takes {} pixels, task visual has {}", config.encoder_path,
-                                   ae->options().input(), ny()));
-    return;
-  }
+  // The user's: run_training loads it and checks that it takes the data's pixels.
+  if (!config.encoder_path.empty()) return;
   const std::string path = work_dir + "/autoencoder.pt";
   config.encoder_path = path;
   if (std::filesystem::exists(path)) {
