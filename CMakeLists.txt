@@ -16,7 +16,8 @@ find_package(OpenMP REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(mujoco REQUIRED)
 
 # ---- core library: datasets, dynamics, loss, models, training --------------
 add_library(stablebc_core STATIC
@@ -45,8 +46,13 @@ add_library(stablebc_core STATIC
   src/envs/intersection.cpp
   src/envs/quadrotor_room.cpp
   src/envs/point_mass.cpp
+  src/envs/air_hockey_table.cpp
+  src/envs/air_hockey_camera.cpp
+  src/envs/air_hockey_game.cpp
+  src/vision/puck_tracker.cpp
   src/experts/boltzmann_expert.cpp
   src/experts/mppi.cpp
+  src/experts/air_hockey_player.cpp
   src/augment/ccil.cpp
   src/augment/ccil_learned.cpp
   src/tasks/task.cpp
@@ -55,7 +61,9 @@ add_library(stablebc_core STATIC
   src/tasks/quadrotor_task.cpp
   src/tasks/quadrotor_dart.cpp
   src/tasks/visual_task.cpp
+  src/tasks/air_hockey_task.cpp
   src/stats/summary.cpp
+  src/stats/rm_anova.cpp
   src/plot/gnuplot.cpp
   src/experiments/run_record.cpp
   src/experiments/reproduce.cpp
@@ -66,7 +74,7 @@ target_include_directories(stablebc_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_features(stablebc_core PUBLIC cxx_std_17)
 target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Boost::headers
-                      Threads::Threads Eigen3::Eigen ${OpenCV_LIBS})
+                      Threads::Threads Eigen3::Eigen ${OpenCV_LIBS} mujoco::mujoco)
 stablebc_set_warnings(stablebc_core)
 
 # ---- the stablebc command line ----------------------------------------------

@@ -9,6 +9,7 @@
 #include "models/torchscript_export.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
+#include "src/common/error.h"
 #include "src/tasks/task.h"
 
 namespace stablebc::cli {
@@ -23,24 +24,29 @@ struct EvalArgs {
 
 void run_eval(const EvalArgs& a) {
   const auto task = tasks::make_task(a.task);
+  if (!a.eval.video_path.empty() && !task->has_camera())
+    throw UsageError("--video records a camera: task " + task->name() + " has none (air_hockey does)");
+  auto options = a.eval;
+  if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
   models::ExportedPolicy policy(a.policy);
-  const auto r = task->evaluate(policy, a.eval);
+  const auto r = task->evaluate(policy, options);
   if (a.json) {
     nlohmann::json j = {{"task", task->name()},   {"policy", a.policy},
                         {"algorithm", policy.info().algorithm},
                         {"test_case", r.test_case}, {"test_name", r.test_name},
-                        {"rollouts", a.eval.rollouts}, {"seed", a.eval.seed},
-                        {"metric", task->metric_name()}, {"mean", r.mean},
+                        {"rollouts", options.rollouts}, {"seed", a.eval.seed},
+                        {"metric", task->test_metric(r.test_case)}, {"mean", r.mean},
                         {"sem", r.sem},           {"scores", r.scores}};
     for (const auto& [key, value] : r.details) j["details"][key] = value;
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::cout << fmt::format("{} test {} ({}), {} rollouts: {} {:.3f} +- {:.3f} (mean +- SEM; {} is better)\n",
-                           task->name(), r.test_case, r.test_name, r.scores.size(), task->metric_name(),
-                           r.mean, r.sem, task->lower_is_better() ? "lower" : "higher");
+                           task->name(), r.test_case, r.test_name, r.scores.size(), task->test_metric(r.test_case),
+                           r.mean, r.sem, task->test_lower_is_better(r.test_case) ? "lower" : "higher");
   for (const auto& [key, value] : r.details) std::cout << fmt::format("  {}: {:.4g}\n", key, value);
   if (!a.eval.plot_path.empty()) std::cout << "wrote " << a.eval.plot_path << "\n";
+  if (!a.eval.video_path.empty()) std::cout << "wrote " << a.eval.video_path << " (the first rollout)\n";
 }
 
 }  // namespace
@@ -50,9 +56,12 @@ void add_eval_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Evaluate an exported policy in a task's test condition");
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
-  cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3; quadrotor: 1)")
+  cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, 2 direction changes)")
       ->capture_default_str();
-  cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts")->check(positive())->capture_default_str();
+  a->eval.rollouts = 0;
+  cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")
+      ->check(positive());
+  cmd->add_option("--video", a->eval.video_path, "Air hockey: record the first rollout's camera to an AVI");
   cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->capture_default_str();
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts");
   cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();

@@ -56,8 +56,8 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: all of the task's)");
   cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")
       ->check(non_negative())->capture_default_str();
-  cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition")
-      ->check(positive())->capture_default_str();
+  cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition (default: the task's, "
+                  "100; air_hockey 10)")->check(positive());
   cmd->add_option("--epochs", o.epochs, "Training epochs (0: the task's default)")
       ->check(non_negative())->capture_default_str();
   cmd->add_option("--seed", o.seed, "Base seed of every run")->capture_default_str();

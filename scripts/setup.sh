@@ -26,10 +26,13 @@ export DEBIAN_FRONTEND=noninteractive
 #   nlohmann-json3-dev                configs, run records, JSON importer
 #   gnuplot-nox                       PNG figures
 #   python3-torch                     checks that exported TorchScript loads in Python
-#   libboost-dev                      Boost.Math t and F distributions for the paired tests
+#   libboost-dev                      Boost.Math t and F distributions (paired tests, ANOVA)
+#   libmujoco-dev                     the air-hockey table's physics (MuJoCo 2.2.2)
+#   libqhull-dev                      named by MuJoCo's CMake config; without it configuring fails
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
-  libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev"
+  libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
+  libmujoco-dev libqhull-dev"
 
 missing=""
 for p in $PACKAGES; do

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "src/cli/commands.h"
 #include "src/common/error.h"
 #include "src/tasks/task.h"
+#include "src/tasks/air_hockey_task.h"
 #include "src/tasks/visual_task.h"
 
 namespace stablebc::cli {
@@ -19,6 +21,7 @@ namespace {
 struct CollectArgs {
   std::string task = "intersection";
   int64_t demos = 10;
+  int64_t player = 0, seconds = 0;  // air hockey
   uint64_t seed = 0;
   std::string out, contact_sheet;
 };
@@ -28,14 +31,20 @@ void run_collect(const CollectArgs& a) {
   const auto* visual = dynamic_cast<const tasks::VisualTask*>(task.get());
   if (!a.contact_sheet.empty() && !visual)  // before any work is done or written
     throw UsageError("--contact-sheet is for --task visual (its goal images)");
+  const auto* hockey = dynamic_cast<const tasks::AirHockeyTask*>(task.get());
+  if ((a.player > 0 || a.seconds > 0) && !hockey)
+    throw UsageError("--player and --seconds are for --task air_hockey (its players' recordings)");
   const auto start = std::chrono::steady_clock::now();
-  const auto data = task->collect(a.demos, a.seed, &std::cout);
+  const auto data = hockey ? hockey->collect_player(std::max<int64_t>(a.player, 1) - 1,
+                                                    a.seconds > 0 ? a.seconds : hockey->config().recording_seconds,
+                                                    a.seed, &std::cout)
+                           : task->collect(a.demos, a.seed, &std::cout);
   datasets::save_csv(data, a.out);
   if (!a.contact_sheet.empty()) {
     visual->write_contact_sheet(data, a.contact_sheet);
     std::cout << "wrote " << a.contact_sheet << "\n";
   }
-  std::cout << fmt::format("{}: {} demonstrations, {} rows -> {} ({:.1f} s)\n", task->name(), a.demos,
+  std::cout << fmt::format("{}: {} episodes, {} rows -> {} ({:.1f} s)\n", task->name(), data.num_episodes(),
                            data.size(), a.out,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
@@ -48,6 +57,9 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
   cmd->add_option("--demos,--points", a->demos, "Demonstrations (visual: independent points)")
       ->check(positive())->capture_default_str();
+  cmd->add_option("--player", a->player, "Air hockey: which player records (1-10; default 1)")
+      ->check(CLI::Range(1, 10));
+  cmd->add_option("--seconds", a->seconds, "Air hockey: seconds of play at 20 Hz (default 150)")->check(positive());
   cmd->add_option("--contact-sheet", a->contact_sheet, "Visual: write a PNG of example goal images");
   cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
   cmd->add_option("--out", a->out, "Output CSV")->required();

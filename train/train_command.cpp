@@ -25,7 +25,7 @@ struct TrainArgs {
   std::string hidden = "64,64", activation = "relu", normalization = "data", reduction = "sum";
   bool model_based = false, resume = false;
   double lambda1 = 0.1, lambda2 = 10.0, lr = 1e-4, weight_decay = 0.0, val_fraction = 0.0;
-  int64_t epochs = 4000, batch_size = 0, log_every = 100, checkpoint_every = 0, demos = 0;
+  int64_t epochs = 4000, batch_size = 0, log_every = 100, checkpoint_every = 0, demos = 0, seconds = 0;
   uint64_t seed = 0;
   std::map<std::string, CLI::Option*> flags;  // to tell given flags from defaults
   bool given(const std::string& name) const { return flags.at(name)->count() > 0; }
@@ -89,6 +89,11 @@ void run_train(TrainArgs a) {
     if (task) task->validate_data(data, a.data);
     std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
                              data.num_episodes(), data.nx(), data.ny(), data.nu());
+    if (a.seconds > 0) {  // e.g. air hockey: 15 s of a player's rows, drawn as the reference does
+      if (!task) throw UsageError("--seconds needs --task (air_hockey)");
+      data = task->take_amount(data, a.seconds, a.seed ^ 0x5ec0, a.data);
+      std::cout << fmt::format("drew {} s of data: {} rows\n", a.seconds, data.size());
+    }
   }
   if (task) {
     data = task->training_data(a.alg, data, a.seed ^ 0xa5a5);
@@ -110,6 +115,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)");
   cmd->add_option("--autoencoder", a->autoencoder,
                   "Visual: a trained autoencoder.pt to reuse (default: train one into OUT)");
+  cmd->add_option("--seconds", a->seconds, "Air hockey: train on this many seconds of the data's rows (20 Hz)")
+      ->check(positive());
   cmd->add_option("--demos", a->demos, "Demonstrations, for algorithms that collect their own data (dart)")
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <sstream>
 #include <thread>
 
 #include "datasets/csv_format.h"
@@ -105,6 +106,34 @@ RunData run_data(const tasks::Task& task, const ReproduceOptions& o, const RunKe
                  std::ostream& log, std::mutex& log_mu) {
   RunData d;
   const auto start = Clock::now();
+  if (task.subjects() > 0) {
+    // One recording per subject, shared by every run that uses it.
+    datasets::Dataset pooled;
+    for (int64_t subject : task.subjects_for(key.demos, key.rep)) {
+      const std::string path = fmt::format("{}/data/subject{}.csv", o.out_dir, subject + 1);
+      auto lock = locks.lock_for(path);
+      std::lock_guard<std::mutex> guard(*lock);
+      datasets::Dataset recording;
+      if (fs::exists(path)) {
+        recording = datasets::load_csv(path, task.csv_options());
+      } else {
+        {
+          std::lock_guard<std::mutex> l(log_mu);
+          log << fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id());
+          log.flush();
+        }
+        std::ostringstream report;
+        recording = task.collect_subject(subject, data_seed(o.seed, 0, subject), &report);
+        datasets::save_csv(recording, path);
+        write_text_atomically(fmt::format("{}/data/subject{}_report.txt", o.out_dir, subject + 1), report.str());
+      }
+      pooled = pooled.x.defined() ? datasets::concat(pooled, recording) : recording;
+    }
+    d.seed = data_seed(o.seed, key.demos, key.rep);
+    d.demos = task.take_amount(pooled, key.demos, d.seed, o.out_dir + "/data");
+    d.seconds = seconds_since(start);
+    return d;
+  }
   const bool own = task.collects_own_data(key.algorithm);
   if (!own && !task.nested_demos()) {
     d.seed = data_seed(o.seed, key.demos, key.rep);
@@ -213,6 +242,7 @@ uint64_t eval_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0xe7a1), s
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
+  if (o.rollouts <= 0) o.rollouts = task.default_rollouts();
   for (const auto& a : o.algorithms) task.check_algorithm(a);
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
   claim_folder(o, task.name());

@@ -30,7 +30,7 @@ struct ReproduceOptions {
   std::vector<std::string> algorithms;           // empty: all of the task's
   int jobs = 0;                                  // parallel runs; 0: number of cores
   std::string out_dir = "results/intersection";
-  int64_t rollouts = 100;                        // evaluation rollouts per test condition
+  int64_t rollouts = 0;                          // evaluation rollouts per test; 0: the task's default
   uint64_t seed = 0;                             // base seed of every run's seeds
   int64_t epochs = 0;                            // 0: the task's default
   std::string paper_curve;                       // CSV (method,test_case,demos,cost) to draw dashed

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "src/plot/gnuplot.h"
+#include "src/stats/rm_anova.h"
 #include "src/stats/summary.h"
 
 namespace stablebc::experiments {
@@ -38,6 +39,61 @@ std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::
     if (std::any_of(rows.begin(), rows.end(), [&](const SummaryRow& r) { return r.algorithm == a; }))
       out.push_back(a);
   return out;
+}
+
+// The paper's repeated-measures ANOVA (algorithm x data amount, subjects as
+// the repeated unit) over the amounts that use one subject each, for each
+// test, on the repetitions complete in every cell.
+std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& algs, const std::set<int>& tests,
+                           const std::set<int64_t>& demos, const Table& cells) {
+  if (task.subjects() <= 0 || algs.size() < 2) return "";
+  std::vector<int64_t> amounts;
+  for (int64_t d : demos)
+    if (task.subjects_for(d, 0).size() == 1) amounts.push_back(d);
+  if (amounts.empty()) return "";
+  std::string rows;
+  for (int t : tests) {
+    std::set<int64_t> reps;
+    bool first = true;
+    for (const auto& a : algs)
+      for (int64_t d : amounts) {
+        std::set<int64_t> here;
+        const auto it = cells.find({a, d, t});
+        if (it != cells.end())
+          for (const auto& [rep, v] : it->second) here.insert(rep);
+        if (first) reps = here, first = false;
+        std::set<int64_t> both;
+        for (int64_t r : reps)
+          if (here.count(r)) both.insert(r);
+        reps = both;
+      }
+    if (reps.size() < 2) continue;
+    std::vector<std::vector<std::vector<double>>> y;
+    for (int64_t r : reps) {
+      std::vector<std::vector<double>> subject;
+      for (const auto& a : algs) {
+        std::vector<double> row;
+        for (int64_t d : amounts) row.push_back(cells.at({a, d, t}).at(r));
+        subject.push_back(row);
+      }
+      y.push_back(subject);
+    }
+    const auto r = stats::rm_anova_two_way(y);
+    auto line = [&](const char* effect, const stats::FTest& f) {
+      if (f.df <= 0) return;
+      rows += fmt::format("| {} ({}) | {} | F({:.0f}, {:.0f}) = {:.2f} | {:.3g} | {} |\n", t, task.test_metric(t),
+                          effect, f.df, f.error_df, f.f, f.p, f.p < 0.05 ? "yes" : "no");
+    };
+    line("algorithm", r.a);
+    line("data amount", r.b);
+    line("algorithm x data amount", r.ab);
+  }
+  if (rows.empty()) return "";
+  std::string levels;
+  for (int64_t d : amounts) levels += (levels.empty() ? "" : ", ") + std::to_string(d);
+  return fmt::format("\n## Repeated-measures ANOVA (algorithm x {} in {{{}}}; repetitions = subjects)\n\n",
+                     task.data_unit(), levels) +
+         "| test | effect | F | p | p < 0.05 |\n|---|---|---|---|---|\n" + rows;
 }
 
 }  // namespace
@@ -70,8 +126,11 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
       if (r.algorithm == a && r.demos == d && r.test_case == t) return &r;
     return nullptr;
   };
-  std::string s = fmt::format("# {}: {} ({} is better), mean +- SEM over repetitions\n\n", task.name(),
-                              task.metric_name(), task.lower_is_better() ? "lower" : "higher");
+  std::string s = fmt::format("# {}: mean +- SEM over repetitions\n\n", task.name());
+  for (int t : tests)
+    s += fmt::format("- test {} ({}): {}, {} is better\n", t, task.test_name(t), task.test_metric(t),
+                     task.test_lower_is_better(t) ? "lower" : "higher");
+  s += "\n";
   s += "| algorithm | demos |";
   for (int t : tests) s += fmt::format(" test {}: {} |", t, task.test_name(t));
   s += " reps |\n|---|---|";
@@ -106,15 +165,17 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
             if (ib->second.count(rep)) va.push_back(x), vb.push_back(ib->second.at(rep));
           if (va.size() < 2) continue;
           const auto r = stats::paired_t_test(va, vb);
-          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {:.2f} | {:.0f} | {:.3g} | {} |\n", *it,
-                            baseline, d, t, r.mean_diff, r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
+          const bool first_better = task.test_lower_is_better(t) ? r.mean_diff < 0 : r.mean_diff > 0;
+          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {} | {:.2f} | {:.0f} | {:.3g} | {} |\n", *it,
+                            baseline, d, t, r.mean_diff, r.mean_diff == 0 ? "-" : first_better ? *it : baseline,
+                            r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
         }
   }
   if (!tt.empty())
-    s += fmt::format("\n## Paired t-tests (over repetitions; {} differences favour the first algorithm)\n\n",
-                     task.lower_is_better() ? "negative" : "positive") +
-         "| comparison | demos | test | mean difference | t | df | p (two-sided) | p < 0.05 |\n"
-         "|---|---|---|---|---|---|---|---|\n" + tt;
+    s += std::string("\n## Paired t-tests (over repetitions)\n\n") +
+         "| comparison | demos | test | mean difference | favours | t | df | p (two-sided) | p < 0.05 |\n"
+         "|---|---|---|---|---|---|---|---|---|\n" + tt;
+  s += anova_markdown(task, algs, tests, demos, cells);
   return s;
 }
 
@@ -157,18 +218,18 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   std::string xtics;
   for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
   cmds += fmt::format("set multiplot layout 1,{} title {}\n", tests.size(),
-                      plot::quoted(fmt::format("{}: {} against {} (mean and SEM band over "
-                                               "repetitions; {} is better)",
-                                               task.name(), task.metric_name(), task.data_unit(),
-                                               task.lower_is_better() ? "lower" : "higher")));
-  // curves rise with data when higher is better: keep the key out of their way
-  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset key {} right\nset xlabel {}\n"
-                      "set ylabel {}\nset style fill transparent solid 0.2 noborder\n",
-                      xtics, task.lower_is_better() ? "top" : "bottom", plot::quoted(task.data_unit()),
-                      plot::quoted(task.metric_name()));
+                      plot::quoted(fmt::format("{}: results against {} (mean and SEM band over repetitions)",
+                                               task.name(), task.data_unit())));
+  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset xlabel {}\n"
+                      "set style fill transparent solid 0.2 noborder\n",
+                      xtics, plot::quoted(task.data_unit()));
   const double lo = static_cast<double>(*demos.begin()) * 0.85;
   const double hi = static_cast<double>(*demos.rbegin()) * 1.15;
   for (int t : tests) {
+    // curves rise with data when higher is better: keep the key out of their way
+    const bool lower = task.test_lower_is_better(t);
+    cmds += fmt::format("set key {} right\nset ylabel {}\n", lower ? "top" : "bottom",
+                        plot::quoted(fmt::format("{} ({} is better)", task.test_metric(t), lower ? "lower" : "higher")));
     cmds += fmt::format("set title {}\nset xrange [{}:{}]\nplot ", plot::quoted(fmt::format("test {}: {}", t, task.test_name(t))), lo, hi);
     std::string series;
     for (size_t a = 0; a < algs.size(); ++a) {

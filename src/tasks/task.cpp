@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "src/common/error.h"
+#include "src/tasks/air_hockey_task.h"
 #include "src/tasks/intersection_task.h"
 #include "src/tasks/quadrotor_task.h"
 #include "src/tasks/visual_task.h"
@@ -18,6 +19,14 @@ datasets::Dataset Task::training_data(const std::string& algorithm, const datase
 datasets::Dataset Task::collect_own(const std::string& algorithm, const std::vector<int64_t>&, uint64_t,
                                     const std::string&, int64_t, std::ostream*) const {
   throw UsageError("task " + name() + ": algorithm '" + algorithm + "' trains on the expert's demonstrations");
+}
+
+datasets::Dataset Task::collect_subject(int64_t, uint64_t, std::ostream*) const {
+  throw UsageError("task " + name() + " has no subjects (people whose recordings are kept apart)");
+}
+
+datasets::Dataset Task::take_amount(const datasets::Dataset&, int64_t, uint64_t, const std::string&) const {
+  throw UsageError("task " + name() + " does not draw its training data by amount (--seconds is for air_hockey)");
 }
 
 void Task::check_algorithm(const std::string& algorithm) const {
@@ -45,7 +54,7 @@ void Task::check_policy(const models::ExportedPolicy& policy) const {
     throw InputError(policy.path() + ": policy was exported for task '" + task + "', not '" + name() + "'");
 }
 
-std::vector<std::string> task_list() { return {"intersection", "quadrotor", "visual"}; }
+std::vector<std::string> task_list() { return {"intersection", "quadrotor", "visual", "air_hockey"}; }
 
 std::string task_names() {
   std::string s;
@@ -66,6 +75,7 @@ std::unique_ptr<Task> make_task(const std::string& name) {
   if (name == "intersection") return std::make_unique<IntersectionTask>();
   if (name == "quadrotor") return std::make_unique<QuadrotorTask>();
   if (name == "visual") return std::make_unique<VisualTask>();
+  if (name == "air_hockey") return std::make_unique<AirHockeyTask>();
   throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");
 }
 

@@ -24,6 +24,7 @@ struct EvalOptions {
   std::string plot_path;     // optional PNG of a few rollouts
   int64_t plotted = 6;       // rollouts drawn in the plot
   double action_noise = -1;  // test-time action noise where the task has one; < 0: the task's
+  std::string video_path;    // optional AVI of the first rollout (tasks with a camera)
 };
 
 struct EvalResult {
@@ -53,6 +54,14 @@ class Task {
   virtual std::string test_name(int test_case) const = 0;
   virtual std::string metric_name() const = 0;  // e.g. "total cost"
   virtual bool lower_is_better() const = 0;
+  // Tasks whose test cases are different metrics of the same rollouts (air
+  // hockey: hits, direction changes per hit) name each one and its direction.
+  virtual std::string test_metric(int /*test_case*/) const { return metric_name(); }
+  virtual bool test_lower_is_better(int /*test_case*/) const { return lower_is_better(); }
+  // Evaluation rollouts per test when none are asked for (the paper's count).
+  virtual int64_t default_rollouts() const { return 100; }
+  // True for tasks that see through a camera (EvalOptions::video_path).
+  virtual bool has_camera() const { return false; }
 
   // `demos` demonstrations; progress (if any) to `log`.
   virtual datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const = 0;
@@ -91,6 +100,18 @@ class Task {
   virtual datasets::Dataset collect_own(const std::string& algorithm, const std::vector<int64_t>& rounds,
                                         uint64_t seed, const std::string& work_dir,
                                         int64_t learner_epochs, std::ostream* log) const;
+
+  // Tasks whose repetitions are people (air hockey's players, the paper's
+  // subjects): each subject's recording is collected once; repetition `rep`
+  // at data amount `amount` trains on the recordings of subjects_for(amount,
+  // rep), pooled, of which take_amount draws `amount` (e.g. seconds of rows).
+  virtual int64_t subjects() const { return 0; }
+  virtual std::vector<int64_t> subjects_for(int64_t /*amount*/, int64_t /*rep*/) const { return {}; }
+  virtual datasets::Dataset collect_subject(int64_t subject, uint64_t seed, std::ostream* log) const;
+  // UsageError unless the task draws data by amount; InputError naming
+  // `source` when the recording holds less than `amount`.
+  virtual datasets::Dataset take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
+                                        const std::string& source) const;
 
   // Throws UsageError unless `algorithm` is one of algorithms().
   void check_algorithm(const std::string& algorithm) const;

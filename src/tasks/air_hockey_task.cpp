@@ -1,0 +1,307 @@
+#include "src/tasks/air_hockey_task.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <ostream>
+
+#include "src/common/atomic_file.h"
+#include "src/common/error.h"
+#include "src/common/random.h"
+#include "src/stats/summary.h"
+
+namespace stablebc::tasks {
+namespace {
+
+// Random streams: players' recordings, evaluation rollouts and row sampling never share draws.
+constexpr uint64_t kPlayerStream = 0x9100;
+constexpr uint64_t kEvalStream = 0x9e00;
+constexpr uint64_t kSampleStream = 0x95a0;
+
+uint64_t stream_seed(uint64_t seed, uint64_t stream) { return make_rng(seed, stream)(); }
+
+// Draws the first rollout's tracked puck path and paddle path over an empty table.
+void write_paths_png(const envs::AirHockeyGameConfig& g, const std::vector<cv::Point2d>& puck,
+                     const std::vector<cv::Point2d>& paddle, const std::string& title, const std::string& path) {
+  envs::AirHockeyCameraConfig quiet = g.camera;
+  quiet.noise_sigma = 0;
+  envs::AirHockeyCamera camera(quiet, g.table, 0);
+  cv::Mat table = camera.render({-1.0, 0.0}, {-1.0, 0.0});  // puck and paddle off the picture
+  const int scale = 2, header = 28;
+  cv::Mat big;
+  cv::resize(table, big, cv::Size(), scale, scale, cv::INTER_LINEAR);
+  cv::Mat img(big.rows + header, big.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+  big.copyTo(img(cv::Rect(0, header, big.cols, big.rows)));
+  auto to_img = [&](const cv::Point2d& p) {
+    return cv::Point(static_cast<int>(std::lround(p.x * scale)), static_cast<int>(std::lround(p.y * scale)) + header);
+  };
+  auto polyline = [&](const std::vector<cv::Point2d>& pts, const cv::Scalar& colour) {
+    for (size_t i = 1; i < pts.size(); ++i) cv::line(img, to_img(pts[i - 1]), to_img(pts[i]), colour, 2, cv::LINE_AA);
+  };
+  polyline(puck, cv::Scalar(60, 20, 220));
+  polyline(paddle, cv::Scalar(140, 60, 0));
+  cv::putText(img, title, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", img, png)) throw InputError(path + ": PNG encoding failed");
+  const auto parent = std::filesystem::path(path).parent_path().string();
+  if (!parent.empty()) ensure_directory(parent);
+  write_text_atomically(path, std::string(png.begin(), png.end()));
+}
+
+}  // namespace
+
+double AirHockeyRollout::direction_changes_per_hit() const {
+  return static_cast<double>(direction_changes) / std::max(hits, 1);
+}
+
+AirHockeyTask::AirHockeyTask(AirHockeyTaskConfig config)
+    : c_(std::move(config)), players_(experts::air_hockey_players()) {}
+
+std::string AirHockeyTask::test_name(int test_case) const {
+  if (test_case == 1) return "hits, test launches";
+  if (test_case == 2) return "direction changes, test launches";
+  if (test_case == 3) return "hits, demonstration launches";
+  throw UsageError(fmt::format("task air_hockey has test cases 1 (hits), 2 (direction changes) and 3 (hits from "
+                               "the demonstrations' launches), got {}",
+                               test_case));
+}
+
+std::string AirHockeyTask::test_metric(int test_case) const {
+  return test_case == 2 ? "direction changes per hit" : "consecutive hits (cap 25)";
+}
+
+datasets::Dataset AirHockeyTask::collect(int64_t demos, uint64_t seed, std::ostream* log) const {
+  return collect_player(0, demos, seed, log);
+}
+
+std::vector<int64_t> AirHockeyTask::subjects_for(int64_t amount, int64_t rep) const {
+  if (amount == c_.combined_seconds) {
+    std::vector<int64_t> all(players_.size());
+    for (size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int64_t>(k);
+    return all;
+  }
+  return {rep % subjects()};
+}
+
+datasets::Dataset AirHockeyTask::collect_subject(int64_t subject, uint64_t seed, std::ostream* log) const {
+  return collect_player(subject, c_.recording_seconds, seed, log);
+}
+
+datasets::Dataset AirHockeyTask::collect_player(int64_t player, int64_t seconds, uint64_t seed,
+                                                std::ostream* log) const {
+  if (player < 0 || player >= subjects())
+    throw UsageError(fmt::format("air_hockey has players 1..{}, got {}", subjects(), player + 1));
+  if (seconds <= 0) throw UsageError(fmt::format("air_hockey: record a positive number of seconds, got {}", seconds));
+  const double hz = c_.game.table.control_hz;
+  const int64_t frames = static_cast<int64_t>(std::llround(static_cast<double>(seconds) * hz));
+  envs::AirHockeyGame game(c_.game, stream_seed(seed, kPlayerStream + static_cast<uint64_t>(player)));
+  experts::AirHockeyPlayer person(players_[static_cast<size_t>(player)], c_.game.table,
+                                  stream_seed(seed, kPlayerStream + 0x80 + static_cast<uint64_t>(player)));
+  auto x = torch::empty({frames, 2}, torch::kFloat64), y = torch::empty({frames, 4}, torch::kFloat64),
+       u = torch::empty({frames, 2}, torch::kFloat64);
+  double *xp = x.data_ptr<double>(), *yp = y.data_ptr<double>(), *up = u.data_ptr<double>();
+  std::vector<int64_t> episode(static_cast<size_t>(frames)), t(static_cast<size_t>(frames));
+  int64_t rally = 0, in_rally = 0, hits = 0, misses = 0;
+  int longest = 0;
+  const int64_t report_every = static_cast<int64_t>(30 * hz);
+  for (int64_t f = 0; f < frames; ++f) {
+    const auto obs = game.observation();
+    const auto paddle = game.paddle();
+    const auto command = person.act(paddle, game.table().puck());
+    xp[2 * f] = paddle[0], xp[2 * f + 1] = paddle[1];
+    for (int k = 0; k < 4; ++k) yp[4 * f + k] = obs[static_cast<size_t>(k)];
+    up[2 * f] = command[0], up[2 * f + 1] = command[1];
+    episode[static_cast<size_t>(f)] = rally;
+    t[static_cast<size_t>(f)] = in_rally++;
+    const auto step = game.step(command);
+    hits += step.hit;
+    longest = std::max(longest, game.hits());
+    if (step.miss) {
+      ++misses, ++rally, in_rally = 0;
+      game.relaunch(c_.game.demo_launch);
+      person.reset();
+    }
+    if (log && (f + 1) % report_every == 0)
+      *log << fmt::format("[collect air_hockey] player {}: {:.0f}/{} s, {} hits, {} misses\n", player + 1,
+                          static_cast<double>(f + 1) / hz, seconds, hits, misses)
+           << std::flush;
+  }
+  if (log)
+    *log << fmt::format("[collect air_hockey] player {}: {} rows, {} hits, {} misses: {:.2f} hits per miss, "
+                        "longest rally {} hits; tracker lost the puck in {} frames\n",
+                        player + 1, frames, hits, misses, static_cast<double>(hits) / std::max<int64_t>(misses, 1),
+                        longest, game.lost_frames());
+  return datasets::make_dataset(x, y, u, episode, t);
+}
+
+datasets::Dataset AirHockeyTask::take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
+                                             const std::string& source) const {
+  const double hz = c_.game.table.control_hz;
+  const int64_t rows = static_cast<int64_t>(std::llround(static_cast<double>(amount) * hz));
+  if (amount <= 0) throw UsageError(fmt::format("--seconds must be positive, got {}", amount));
+  if (rows > recording.size())
+    throw InputError(fmt::format("{}: {} s of data asked for ({} rows at {:.0f} Hz), but it holds {} rows ({:.1f} s)",
+                                 source, amount, rows, hz, recording.size(),
+                                 static_cast<double>(recording.size()) / hz));
+  auto rng = make_rng(seed, kSampleStream);
+  auto order = permutation(rng, recording.size());
+  order.resize(static_cast<size_t>(rows));
+  std::sort(order.begin(), order.end());  // keep the rows in time order
+  const auto index = torch::tensor(order, torch::kInt64);
+  std::vector<int64_t> episode, t;
+  for (int64_t i : order) {
+    episode.push_back(recording.episode[static_cast<size_t>(i)]);
+    t.push_back(recording.t[static_cast<size_t>(i)]);
+  }
+  return datasets::make_dataset(recording.x.index_select(0, index), recording.y.index_select(0, index),
+                                recording.u.index_select(0, index), episode, t);
+}
+
+void AirHockeyTask::validate_data(const datasets::Dataset& data, const std::string& source) const {
+  const auto& cam = c_.game.camera;
+  const auto y = data.y.contiguous();
+  const double* p = y.data_ptr<double>();
+  for (int64_t r = 0; r < data.size(); ++r)
+    for (int k = 0; k < 4; ++k) {
+      const double v = p[4 * r + k], limit = k % 2 == 0 ? cam.width : cam.height;
+      if (!(v >= -1.0 && v <= limit))
+        throw InputError(fmt::format("{}: data row {} (episode {}), column y{}: puck pixel {} is outside the "
+                                     "{}x{} camera image",
+                                     source, r + 1, data.episode[static_cast<size_t>(r)], k, v, cam.width,
+                                     cam.height));
+    }
+}
+
+training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorithm) const {
+  check_algorithm(algorithm);
+  training::TrainRunConfig c;
+  c.task = name();
+  c.algorithm = algorithm;
+  c.algorithm_label = algorithm;
+  c.dynamics = "single_integrator";  // the paddle integrates its velocity; the puck's g is unknown (model-free)
+  c.hidden = {128, 128};
+  c.activation = models::Activation::kReLU;
+  // The reference's normalisation, ((x0 - 0.55) * 6.5, x1 * 5, (p - c) / c), with this camera's centre c.
+  const double cx = (c_.game.camera.width - 1) / 2.0, cy = (c_.game.camera.height - 1) / 2.0;
+  c.input_mean = {0.55, 0.0, cx, cy, cx, cy};
+  c.input_std = {1 / 6.5, 1 / 5.0, cx, cy, cx, cy};
+  c.val_fraction = 0.0;
+  // Not given by the paper: 128-128 ReLU, Adam 1e-3, 1000 epochs of 10 steps (batch = rows / 10).
+  c.trainer.lr = 1e-3;
+  c.trainer.epochs = 1000;
+  c.trainer.batch_size = 0;
+  c.trainer.loss.lambda_a2 = 0.1;
+  c.trainer.loss.lambda_eig = 10.0;
+  // The eigenvalue term averaged over the batch: summed (the reference), its
+  // weight would grow with the batch, 30 rows at 15 s to 2400 at 1200 s, and
+  // confound the data-amount factor of the experiment.
+  c.trainer.loss.eigen.reduction = loss::Reduction::kMean;
+  c.trainer.log_every = 100;
+  return c;
+}
+
+AirHockeyRollout AirHockeyTask::rollout(models::ExportedPolicy& policy, const envs::LaunchRange& launches,
+                                        uint64_t seed, cv::VideoWriter* video,
+                                              std::vector<cv::Point2d>* puck_path,
+                                              std::vector<cv::Point2d>* paddle_path) const {
+  envs::AirHockeyGame game(c_.game, seed);
+  game.start(launches);
+  AirHockeyRollout r;
+  auto state = torch::zeros({1, 6}, torch::kFloat32);
+  float* s = state.data_ptr<float>();
+  const double cos_limit = std::cos(c_.direction_change_deg * M_PI / 180.0);
+  envs::Vec2d previous{0, 0};
+  bool has_previous = false;
+  torch::NoGradGuard no_grad;
+  while (true) {
+    const auto obs = game.observation();
+    const auto paddle = game.paddle();
+    s[0] = static_cast<float>(paddle[0]), s[1] = static_cast<float>(paddle[1]);
+    for (int k = 0; k < 4; ++k) s[2 + k] = static_cast<float>(obs[static_cast<size_t>(k)]);
+    const auto out = policy.forward(state).contiguous();
+    const float* o = out.data_ptr<float>();
+    const envs::Vec2d u{o[0], o[1]};
+    const auto v = envs::command_velocity(c_.game.table, u);  // what the robot executes
+    const double n = std::hypot(v[0], v[1]);
+    if (n > 1e-3) {
+      if (has_previous) {
+        const double cosine = (v[0] * previous[0] + v[1] * previous[1]) / (n * std::hypot(previous[0], previous[1]));
+        r.direction_changes += cosine < cos_limit;
+      }
+      previous = v, has_previous = true;
+    }
+    if (puck_path) puck_path->push_back(game.tracked_pixel());
+    if (paddle_path) paddle_path->push_back(envs::to_pixel(c_.game.camera, paddle));
+    const auto step = game.step(u);
+    ++r.frames;
+    if (video) {
+      cv::Mat shown = game.frame().clone();
+      cv::drawMarker(shown, cv::Point(static_cast<int>(std::lround(game.tracked_pixel().x)),
+                                      static_cast<int>(std::lround(game.tracked_pixel().y))),
+                     cv::Scalar(40, 200, 40), cv::MARKER_CROSS, 18, 2);
+      cv::putText(shown, fmt::format("hits {}  t {:.1f} s", game.hits(), r.frames / c_.game.table.control_hz),
+                  cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+      video->write(shown);
+    }
+    if (step.miss || game.hits() >= c_.game.max_hits) break;
+  }
+  r.hits = game.hits();
+  return r;
+}
+
+EvalResult AirHockeyTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
+  check_policy(policy);
+  EvalResult r;
+  r.test_case = o.test_case;
+  r.test_name = test_name(o.test_case);
+  std::unique_ptr<cv::VideoWriter> video;
+  std::string video_tmp;
+  if (!o.video_path.empty()) {
+    const auto target = std::filesystem::path(o.video_path);
+    if (target.extension() != ".avi") throw UsageError("--video must name an .avi file, got " + o.video_path);
+    if (target.has_parent_path()) ensure_directory(target.parent_path().string());
+    video_tmp = (target.parent_path() / ("." + target.stem().string() + ".partial.avi")).string();
+    video = std::make_unique<cv::VideoWriter>(video_tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                                              c_.game.table.control_hz,
+                                              cv::Size(c_.game.camera.width, c_.game.camera.height));
+    if (!video->isOpened()) throw InputError(o.video_path + ": cannot open a video file for writing");
+  }
+  std::vector<double> hits, changes;
+  int64_t at_cap = 0, frames = 0;
+  std::vector<cv::Point2d> puck_path, paddle_path;
+  for (int64_t k = 0; k < o.rollouts; ++k) {
+    const bool first = k == 0;
+    const auto roll = rollout(policy, o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
+                                    first ? video.get() : nullptr, first ? &puck_path : nullptr,
+                                    first ? &paddle_path : nullptr);
+    hits.push_back(roll.hits);
+    changes.push_back(roll.direction_changes_per_hit());
+    at_cap += roll.hits >= c_.game.max_hits;
+    frames += roll.frames;
+  }
+  if (video) {
+    video->release();
+    std::filesystem::rename(video_tmp, o.video_path);
+  }
+  r.scores = o.test_case == 2 ? changes : hits;
+  r.mean = stats::mean(r.scores);
+  r.sem = stats::sem(r.scores);
+  r.details = {{"mean_hits", stats::mean(hits)},
+               {"mean_direction_changes_per_hit", stats::mean(changes)},
+               {"rollouts_at_cap", static_cast<double>(at_cap)},
+               {"mean_seconds_per_rollout", static_cast<double>(frames) / c_.game.table.control_hz /
+                                                static_cast<double>(std::max<int64_t>(o.rollouts, 1))}};
+  if (!o.plot_path.empty() && !puck_path.empty())
+    write_paths_png(c_.game, puck_path, paddle_path,
+                    fmt::format("rollout 1: {} hits; tracked puck (red), paddle (blue)", hits.front()),
+                    o.plot_path);
+  return r;
+}
+
+}  // namespace stablebc::tasks
