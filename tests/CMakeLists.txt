@@ -17,6 +17,9 @@ add_executable(stablebc_tests
   test_reproduce.cpp
   test_quadrotor.cpp
   test_visual.cpp
+  test_air_hockey_sim.cpp
+  test_air_hockey_task.cpp
+  test_rm_anova.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(stablebc_tests PRIVATE

@@ -1,0 +1,97 @@
+// The air-hockey task: players' recordings, drawing seconds of rows, bad
+// data, and an exported policy's rollouts with the video.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include "models/policy.h"
+#include "models/torchscript_export.h"
+#include "src/common/error.h"
+#include "src/tasks/air_hockey_task.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc {
+namespace {
+
+using stablebc::testing::TempDir;
+
+TEST(AirHockeyTask, RecordsTwentyRowsASecondOneEpisodePerRally) {
+  const tasks::AirHockeyTask task;
+  const auto data = task.collect_player(3, 20, 7, nullptr);
+  ASSERT_EQ(data.size(), 400);
+  EXPECT_EQ(data.nx(), 2);
+  EXPECT_EQ(data.ny(), 4);
+  EXPECT_EQ(data.nu(), 2);
+  EXPECT_NO_THROW(task.validate_data(data, "d.csv"));
+  // y2, y3 of a row are y0, y1 of the row before (within a rally).
+  for (int64_t r = 1; r < data.size(); ++r)
+    if (data.episode[r] == data.episode[r - 1]) {
+      EXPECT_DOUBLE_EQ(data.y[r][2].item<double>(), data.y[r - 1][0].item<double>());
+      EXPECT_DOUBLE_EQ(data.y[r][3].item<double>(), data.y[r - 1][1].item<double>());
+    }
+  // Same seed, same recording; another player, another one.
+  const auto again = task.collect_player(3, 20, 7, nullptr);
+  EXPECT_TRUE(torch::equal(data.u, again.u));
+  EXPECT_FALSE(torch::equal(data.u, task.collect_player(4, 20, 7, nullptr).u));
+  EXPECT_THROW_WITH(task.collect_player(10, 5, 7, nullptr), UsageError, "players 1..10", "11");
+}
+
+TEST(AirHockeyTask, DrawsSecondsOfRowsAndNamesTheShortfall) {
+  const tasks::AirHockeyTask task;
+  const auto data = task.collect_player(0, 30, 1, nullptr);
+  const auto part = task.take_amount(data, 15, 9, "p1.csv");
+  EXPECT_EQ(part.size(), 300);
+  EXPECT_TRUE(torch::equal(part.x, task.take_amount(data, 15, 9, "p1.csv").x));
+  EXPECT_FALSE(torch::equal(part.x, task.take_amount(data, 15, 10, "p1.csv").x));
+  EXPECT_THROW_WITH(task.take_amount(data, 60, 9, "p1.csv"), InputError, "p1.csv", "60 s", "1200 rows",
+                    "holds 600 rows (30.0 s)");
+  EXPECT_EQ(task.subjects(), 10);
+  EXPECT_EQ(task.subjects_for(15, 3), std::vector<int64_t>({3}));
+  EXPECT_EQ(task.subjects_for(1200, 3).size(), 10u);
+}
+
+TEST(AirHockeyTask, PixelsOutsideTheImageAreNamed) {
+  const tasks::AirHockeyTask task;
+  auto data = task.collect_player(0, 2, 1, nullptr);
+  data.y.index_put_({5, 1}, 900.0);
+  EXPECT_THROW_WITH(task.validate_data(data, "d.csv"), InputError, "d.csv", "row 6", "y1", "900",
+                    "385x203");
+}
+
+TEST(AirHockeyTask, EvaluatesBothMetricsOnTheSameRolloutsAndRecordsAVideo) {
+  TempDir dir;
+  const tasks::AirHockeyTask task;
+  torch::manual_seed(0);
+  models::Policy policy(models::PolicyOptions(2, 4, 2).hidden({8}));
+  models::export_policy(policy, {"bc", "single_integrator", "air_hockey"}, dir.file("p.pt"));
+  models::ExportedPolicy exported(dir.file("p.pt"));
+  tasks::EvalOptions o;
+  o.rollouts = 3;
+  o.seed = 4;
+  o.video_path = dir.file("out/roll.avi");
+  o.plot_path = dir.file("roll.png");
+  const auto hits = task.evaluate(exported, o);
+  ASSERT_EQ(hits.scores.size(), 3u);
+  for (double h : hits.scores) {
+    EXPECT_GE(h, 0);
+    EXPECT_LE(h, 25);
+  }
+  EXPECT_GT(std::filesystem::file_size(o.video_path), 1000u);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out/.roll.partial.avi")));
+  EXPECT_GT(std::filesystem::file_size(o.plot_path), 1000u);
+  o.test_case = 2;
+  o.video_path.clear();
+  const auto changes = task.evaluate(exported, o);
+  ASSERT_EQ(changes.details.size(), hits.details.size());
+  EXPECT_DOUBLE_EQ(changes.details[0].second, hits.details[0].second);  // the same rollouts
+  for (double c : changes.scores) EXPECT_GE(c, 0);
+  o.test_case = 4;
+  EXPECT_THROW_WITH(task.evaluate(exported, o), UsageError, "test cases 1", "got 4");
+  o.test_case = 1;
+  o.video_path = dir.file("roll.mp4");
+  EXPECT_THROW_WITH(task.evaluate(exported, o), UsageError, ".avi", "roll.mp4");
+}
+
+}  // namespace
+}  // namespace stablebc
