@@ -10,6 +10,7 @@
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "src/common/error.h"
+#include "src/tasks/air_hockey_task.h"
 #include "src/tasks/task.h"
 
 namespace stablebc::cli {
@@ -19,6 +20,7 @@ struct EvalArgs {
   std::string task = "intersection";
   std::string policy;
   tasks::EvalOptions eval;
+  int64_t player = 0;
   bool json = false;
 };
 
@@ -28,11 +30,16 @@ void run_eval(const EvalArgs& a) {
     throw UsageError("--video records a camera: task " + task->name() + " has none (air_hockey does)");
   auto options = a.eval;
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
-  models::ExportedPolicy policy(a.policy);
-  const auto r = task->evaluate(policy, options);
+  const auto* hockey = dynamic_cast<const tasks::AirHockeyTask*>(task.get());
+  if (a.player > 0 && !hockey) throw UsageError("--player is for --task air_hockey (its simulated players)");
+  if (a.player > 0 && !a.policy.empty()) throw UsageError("give --policy or --player, not both");
+  if (a.player == 0 && a.policy.empty()) throw UsageError("--policy is required (air_hockey: or --player K)");
+  std::unique_ptr<models::ExportedPolicy> policy;
+  if (a.player == 0) policy = std::make_unique<models::ExportedPolicy>(a.policy);
+  const auto r = policy ? task->evaluate(*policy, options) : hockey->evaluate_player(a.player - 1, options);
   if (a.json) {
     nlohmann::json j = {{"task", task->name()},   {"policy", a.policy},
-                        {"algorithm", policy.info().algorithm},
+                        {"algorithm", policy ? policy->info().algorithm : fmt::format("player {}", a.player)},
                         {"test_case", r.test_case}, {"test_name", r.test_name},
                         {"rollouts", options.rollouts}, {"seed", a.eval.seed},
                         {"metric", task->test_metric(r.test_case)}, {"mean", r.mean},
@@ -55,7 +62,9 @@ void add_eval_command(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* cmd = app.add_subcommand("eval", "Evaluate an exported policy in a task's test condition");
   cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
-  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
+  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)");
+  cmd->add_option("--player", a->player, "Air hockey: evaluate simulated player K (1-10) instead of a policy")
+      ->check(CLI::Range(1, 10));
   cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, 2 direction changes)")
       ->capture_default_str();
   a->eval.rollouts = 0;

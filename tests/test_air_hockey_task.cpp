@@ -93,5 +93,16 @@ TEST(AirHockeyTask, EvaluatesBothMetricsOnTheSameRolloutsAndRecordsAVideo) {
   EXPECT_THROW_WITH(task.evaluate(exported, o), UsageError, ".avi", "roll.mp4");
 }
 
+TEST(AirHockeyTask, PlayersCanBeScoredLikePolicies) {
+  const tasks::AirHockeyTask task;
+  tasks::EvalOptions o;
+  o.rollouts = 4;
+  o.seed = 2;
+  const auto r = task.evaluate_player(7, o);
+  ASSERT_EQ(r.scores.size(), 4u);
+  EXPECT_GT(r.mean, 1.0);  // the demonstrators keep rallies going in the test protocol too
+  EXPECT_THROW_WITH(task.evaluate_player(-1, o), UsageError, "players 1..10", "got 0");
+}
+
 }  // namespace
 }  // namespace stablebc

@@ -44,8 +44,12 @@ std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::
 // The paper's repeated-measures ANOVA (algorithm x data amount, subjects as
 // the repeated unit) over the amounts that use one subject each, for each
 // test, on the repetitions complete in every cell.
-std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& algs, const std::set<int>& tests,
-                           const std::set<int64_t>& demos, const Table& cells) {
+std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& present,
+                           const std::set<int>& tests, const std::set<int64_t>& demos, const Table& cells) {
+  // The paper's comparison only: extra variants get their t-tests, not a level here.
+  std::vector<std::string> algs;
+  for (const auto& a : task.default_algorithms())
+    if (std::find(present.begin(), present.end(), a) != present.end()) algs.push_back(a);
   if (task.subjects() <= 0 || algs.size() < 2) return "";
   std::vector<int64_t> amounts;
   for (int64_t d : demos)
@@ -91,8 +95,10 @@ std::string anova_markdown(const tasks::Task& task, const std::vector<std::strin
   if (rows.empty()) return "";
   std::string levels;
   for (int64_t d : amounts) levels += (levels.empty() ? "" : ", ") + std::to_string(d);
-  return fmt::format("\n## Repeated-measures ANOVA (algorithm x {} in {{{}}}; repetitions = subjects)\n\n",
-                     task.data_unit(), levels) +
+  std::string names;
+  for (const auto& a : algs) names += (names.empty() ? "" : ", ") + a;
+  return fmt::format("\n## Repeated-measures ANOVA (algorithm in {{{}}} x {} in {{{}}}; repetitions = subjects)\n\n",
+                     names, task.data_unit(), levels) +
          "| test | effect | F | p | p < 0.05 |\n|---|---|---|---|---|\n" + rows;
 }
 

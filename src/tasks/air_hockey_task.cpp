@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -182,7 +183,7 @@ training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorith
   check_algorithm(algorithm);
   training::TrainRunConfig c;
   c.task = name();
-  c.algorithm = algorithm;
+  c.algorithm = algorithm == "bc" ? "bc" : "stable_bc";
   c.algorithm_label = algorithm;
   c.dynamics = "single_integrator";  // the paddle integrates its velocity; the puck's g is unknown (model-free)
   c.hidden = {128, 128};
@@ -196,7 +197,7 @@ training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorith
   c.trainer.lr = 1e-3;
   c.trainer.epochs = 1000;
   c.trainer.batch_size = 0;
-  c.trainer.loss.lambda_a2 = 0.1;
+  c.trainer.loss.lambda_a2 = algorithm == "stable_bc_no_a2" ? 0.0 : 0.1;
   c.trainer.loss.lambda_eig = 10.0;
   // The eigenvalue term averaged over the batch: summed (the reference), its
   // weight would grow with the batch, 30 rows at 15 s to 2400 at 1200 s, and
@@ -206,27 +207,18 @@ training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorith
   return c;
 }
 
-AirHockeyRollout AirHockeyTask::rollout(models::ExportedPolicy& policy, const envs::LaunchRange& launches,
-                                        uint64_t seed, cv::VideoWriter* video,
-                                              std::vector<cv::Point2d>* puck_path,
-                                              std::vector<cv::Point2d>* paddle_path) const {
+AirHockeyRollout AirHockeyTask::rollout(const Controller& controller, const envs::LaunchRange& launches,
+                                        uint64_t seed, cv::VideoWriter* video, std::vector<cv::Point2d>* puck_path,
+                                        std::vector<cv::Point2d>* paddle_path) const {
   envs::AirHockeyGame game(c_.game, seed);
   game.start(launches);
   AirHockeyRollout r;
-  auto state = torch::zeros({1, 6}, torch::kFloat32);
-  float* s = state.data_ptr<float>();
   const double cos_limit = std::cos(c_.direction_change_deg * M_PI / 180.0);
   envs::Vec2d previous{0, 0};
   bool has_previous = false;
-  torch::NoGradGuard no_grad;
   while (true) {
-    const auto obs = game.observation();
     const auto paddle = game.paddle();
-    s[0] = static_cast<float>(paddle[0]), s[1] = static_cast<float>(paddle[1]);
-    for (int k = 0; k < 4; ++k) s[2 + k] = static_cast<float>(obs[static_cast<size_t>(k)]);
-    const auto out = policy.forward(state).contiguous();
-    const float* o = out.data_ptr<float>();
-    const envs::Vec2d u{o[0], o[1]};
+    const envs::Vec2d u = controller(game);
     const auto v = envs::command_velocity(c_.game.table, u);  // what the robot executes
     const double n = std::hypot(v[0], v[1]);
     if (n > 1e-3) {
@@ -255,8 +247,44 @@ AirHockeyRollout AirHockeyTask::rollout(models::ExportedPolicy& policy, const en
   return r;
 }
 
+namespace {
+
+// The policy's command from the game's observation: x = paddle, y = tracked pixels.
+AirHockeyTask::Controller policy_controller(models::ExportedPolicy& policy) {
+  return [&policy, state = torch::zeros({1, 6}, torch::kFloat32)](const envs::AirHockeyGame& game) {
+    torch::NoGradGuard no_grad;
+    float* s = state.data_ptr<float>();
+    const auto obs = game.observation();
+    const auto paddle = game.paddle();
+    s[0] = static_cast<float>(paddle[0]), s[1] = static_cast<float>(paddle[1]);
+    for (int k = 0; k < 4; ++k) s[2 + k] = static_cast<float>(obs[static_cast<size_t>(k)]);
+    const auto out = policy.forward(state).contiguous();
+    const float* o = out.data_ptr<float>();
+    return envs::Vec2d{o[0], o[1]};
+  };
+}
+
+}  // namespace
+
 EvalResult AirHockeyTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
   check_policy(policy);
+  return evaluate_with([&](int64_t) { return policy_controller(policy); }, o);
+}
+
+EvalResult AirHockeyTask::evaluate_player(int64_t player, const EvalOptions& o) const {
+  if (player < 0 || player >= subjects())
+    throw UsageError(fmt::format("air_hockey has players 1..{}, got {}", subjects(), player + 1));
+  return evaluate_with(
+      [&](int64_t k) -> Controller {
+        auto person = std::make_shared<experts::AirHockeyPlayer>(
+            players_[static_cast<size_t>(player)], c_.game.table,
+            stream_seed(o.seed, kEvalStream + 0x8000 + static_cast<uint64_t>(k)));
+        return [person](const envs::AirHockeyGame& game) { return person->act(game.paddle(), game.table().puck()); };
+      },
+      o);
+}
+
+EvalResult AirHockeyTask::evaluate_with(const std::function<Controller(int64_t)>& make, const EvalOptions& o) const {
   EvalResult r;
   r.test_case = o.test_case;
   r.test_name = test_name(o.test_case);
@@ -277,7 +305,7 @@ EvalResult AirHockeyTask::evaluate(models::ExportedPolicy& policy, const EvalOpt
   std::vector<cv::Point2d> puck_path, paddle_path;
   for (int64_t k = 0; k < o.rollouts; ++k) {
     const bool first = k == 0;
-    const auto roll = rollout(policy, o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
+    const auto roll = rollout(make(k), o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
                                     first ? video.get() : nullptr, first ? &puck_path : nullptr,
                                     first ? &paddle_path : nullptr);
     hits.push_back(roll.hits);

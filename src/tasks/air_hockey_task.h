@@ -9,6 +9,7 @@
 // (test case 1) and direction changes per hit (test case 2); test case 3
 // counts hits from the demonstrations' own launches (no covariate shift at
 // the start), to show what the shift costs.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,10 @@ class AirHockeyTask final : public Task {
   int64_t nx() const override { return 2; }
   int64_t ny() const override { return 4; }
   int64_t nu() const override { return 2; }
-  std::vector<std::string> algorithms() const override { return {"bc", "stable_bc"}; }
+  // stable_bc_no_a2: the eigenvalue term alone (lambda1 = 0), to see which
+  // term of model-free Stable-BC does what in this game.
+  std::vector<std::string> algorithms() const override { return {"bc", "stable_bc", "stable_bc_no_a2"}; }
+  std::vector<std::string> default_algorithms() const override { return {"bc", "stable_bc"}; }
   std::vector<int64_t> default_demos() const override { return {15, 60, 120, c_.combined_seconds}; }
   std::string data_unit() const override { return "seconds of data"; }
   std::vector<int> test_cases() const override { return {1, 2, 3}; }
@@ -74,14 +78,22 @@ class AirHockeyTask final : public Task {
   // `seconds` of player `player`'s (0-based) rallies at 20 Hz, one episode
   // per rally; progress and the player's hit statistics to `log`.
   datasets::Dataset collect_player(int64_t player, int64_t seconds, uint64_t seed, std::ostream* log) const;
-  // One rollout of `policy` from a launch in `launches` drawn with `seed`; frames go to
-  // `video` and the tracked puck and paddle pixels to the paths when not null.
-  AirHockeyRollout rollout(models::ExportedPolicy& policy, const envs::LaunchRange& launches, uint64_t seed,
-                           cv::VideoWriter* video = nullptr,
-                           std::vector<cv::Point2d>* puck_path = nullptr,
+  // What chooses the command each frame: a policy or a player.
+  using Controller = std::function<envs::Vec2d(const envs::AirHockeyGame&)>;
+  // One rollout of `controller` from a launch in `launches` drawn with `seed`;
+  // frames go to `video` and the tracked puck and paddle pixels to the paths
+  // when not null.
+  AirHockeyRollout rollout(const Controller& controller, const envs::LaunchRange& launches, uint64_t seed,
+                           cv::VideoWriter* video = nullptr, std::vector<cv::Point2d>* puck_path = nullptr,
                            std::vector<cv::Point2d>* paddle_path = nullptr) const;
+  // The player (0-based) in the policies' test protocol: how well the
+  // demonstrator itself does, for comparison.
+  EvalResult evaluate_player(int64_t player, const EvalOptions& options) const;
 
  private:
+  // Rollouts k = 0..rollouts-1 with make(k)'s controller, scored for o.test_case.
+  EvalResult evaluate_with(const std::function<Controller(int64_t)>& make, const EvalOptions& o) const;
+
   AirHockeyTaskConfig c_;
   std::vector<experts::PlayerParams> players_;
 };
