@@ -98,7 +98,8 @@ stablebc_set_warnings(stablebc)
 # ---- speed (Google Benchmark), not a test -----------------------------------
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp)
+  add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
+                 eval/benchmarks/air_hockey_bench.cpp)
   target_link_libraries(stablebc_bench PRIVATE stablebc_core benchmark::benchmark)
   stablebc_set_warnings(stablebc_bench)
 endif()
