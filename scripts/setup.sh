@@ -29,10 +29,11 @@ export DEBIAN_FRONTEND=noninteractive
 #   libboost-dev                      Boost.Math t and F distributions (paired tests, ANOVA)
 #   libmujoco-dev                     the air-hockey table's physics (MuJoCo 2.2.2)
 #   libqhull-dev                      named by MuJoCo's CMake config; without it configuring fails
+#   libgl-dev libopengl-dev           MuJoCo's CMake config requires OpenGL even for headless physics
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
-  libmujoco-dev libqhull-dev"
+  libmujoco-dev libqhull-dev libgl-dev libopengl-dev"
 
 missing=""
 for p in $PACKAGES; do
