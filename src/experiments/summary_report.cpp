@@ -224,7 +224,7 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   std::string xtics;
   for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
   cmds += fmt::format("set multiplot layout 1,{} title {}\n", tests.size(),
-                      plot::quoted(fmt::format("{}: results against {} (mean and SEM band over repetitions)",
+                      plot::quoted(fmt::format("{}: results against {} (mean, SEM bars and band over repetitions)",
                                                task.name(), task.data_unit())));
   cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset xlabel {}\n"
                       "set style fill transparent solid 0.2 noborder\n",
@@ -241,8 +241,9 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
     for (size_t a = 0; a < algs.size(); ++a) {
       const char* c = colors[a % 6];
       series += fmt::format("$a{}t{} using 1:($2-$3):($2+$3) with filledcurves lc rgb '{}' notitle, "
+                            "$a{}t{} using 1:2:3 with yerrorbars lw 1.5 pt 7 lc rgb '{}' notitle, "
                             "$a{}t{} using 1:2 with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
-                            a, t, c, a, t, c, plot::quoted(algs[a]));
+                            a, t, c, a, t, c, a, t, c, plot::quoted(algs[a]));
     }
     if (paper.count(t))
       series += fmt::format("$paper{} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Stable-BC (paper)', ", t);

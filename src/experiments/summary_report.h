@@ -1,7 +1,8 @@
 #pragma once
 // Tables and figures of an experiment from its run records: summary.csv
-// (alg,demos,test_case,mean,sem,n), summary.md (mean +- SEM and paired t-tests
-// against BC), and a PNG of the metric against demonstrations per test.
+// (alg,demos,test_case,mean,sem,n), summary.md (mean +- SEM, paired t-tests
+// against BC and, for tasks with subjects, the repeated-measures ANOVA), and
+// a PNG of each test's metric against the data amount.
 #include <string>
 #include <vector>
 

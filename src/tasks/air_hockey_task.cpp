@@ -305,9 +305,10 @@ EvalResult AirHockeyTask::evaluate_with(const std::function<Controller(int64_t)>
   std::vector<cv::Point2d> puck_path, paddle_path;
   for (int64_t k = 0; k < o.rollouts; ++k) {
     const bool first = k == 0;
-    const auto roll = rollout(make(k), o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
-                                    first ? video.get() : nullptr, first ? &puck_path : nullptr,
-                                    first ? &paddle_path : nullptr);
+    const auto& launches = o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch;
+    const auto roll = rollout(make(k), launches, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
+                              first ? video.get() : nullptr, first ? &puck_path : nullptr,
+                              first ? &paddle_path : nullptr);
     hits.push_back(roll.hits);
     changes.push_back(roll.direction_changes_per_hit());
     at_cap += roll.hits >= c_.game.max_hits;
