@@ -42,19 +42,10 @@ std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::
 }
 
 // The paper's repeated-measures ANOVA (algorithm x data amount, subjects as
-// the repeated unit) over the amounts that use one subject each, for each
-// test, on the repetitions complete in every cell.
-std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& present,
-                           const std::set<int>& tests, const std::set<int64_t>& demos, const Table& cells) {
-  // The paper's comparison only: extra variants get their t-tests, not a level here.
-  std::vector<std::string> algs;
-  for (const auto& a : task.default_algorithms())
-    if (std::find(present.begin(), present.end(), a) != present.end()) algs.push_back(a);
-  if (task.subjects() <= 0 || algs.size() < 2) return "";
-  std::vector<int64_t> amounts;
-  for (int64_t d : demos)
-    if (task.subjects_for(d, 0).size() == 1) amounts.push_back(d);
-  if (amounts.empty()) return "";
+// the repeated unit) of one pair of algorithms, over the amounts that use one
+// subject each, for each test, on the repetitions complete in every cell.
+std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& algs,
+                           const std::set<int>& tests, const std::vector<int64_t>& amounts, const Table& cells) {
   std::string rows;
   for (int t : tests) {
     std::set<int64_t> reps;
@@ -95,11 +86,23 @@ std::string anova_markdown(const tasks::Task& task, const std::vector<std::strin
   if (rows.empty()) return "";
   std::string levels;
   for (int64_t d : amounts) levels += (levels.empty() ? "" : ", ") + std::to_string(d);
-  std::string names;
-  for (const auto& a : algs) names += (names.empty() ? "" : ", ") + a;
-  return fmt::format("\n## Repeated-measures ANOVA (algorithm in {{{}}} x {} in {{{}}}; repetitions = subjects)\n\n",
-                     names, task.data_unit(), levels) +
+  return fmt::format("\n## Repeated-measures ANOVA: {} vs {} x {} in {{{}}} (repetitions = subjects)\n\n",
+                     algs[1], algs[0], task.data_unit(), levels) +
          "| test | effect | F | p | p < 0.05 |\n|---|---|---|---|---|\n" + rows;
+}
+
+// One ANOVA per algorithm against BC (the paper's two-level algorithm factor).
+std::string anovas_markdown(const tasks::Task& task, const std::vector<std::string>& present,
+                            const std::set<int>& tests, const std::set<int64_t>& demos, const Table& cells) {
+  if (task.subjects() <= 0 || std::find(present.begin(), present.end(), "bc") == present.end()) return "";
+  std::vector<int64_t> amounts;
+  for (int64_t d : demos)
+    if (task.subjects_for(d, 0).size() == 1) amounts.push_back(d);
+  if (amounts.empty()) return "";
+  std::string s;
+  for (const auto& a : present)
+    if (a != "bc") s += anova_markdown(task, {"bc", a}, tests, amounts, cells);
+  return s;
 }
 
 }  // namespace
@@ -181,7 +184,7 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
     s += std::string("\n## Paired t-tests (over repetitions)\n\n") +
          "| comparison | demos | test | mean difference | favours | t | df | p (two-sided) | p < 0.05 |\n"
          "|---|---|---|---|---|---|---|---|---|\n" + tt;
-  s += anova_markdown(task, algs, tests, demos, cells);
+  s += anovas_markdown(task, algs, tests, demos, cells);
   return s;
 }
 
