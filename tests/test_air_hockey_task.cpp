@@ -4,10 +4,13 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "models/policy.h"
 #include "models/torchscript_export.h"
 #include "src/common/error.h"
+#include "src/experiments/reproduce.h"
 #include "src/tasks/air_hockey_task.h"
 #include "tests/support/test_support.h"
 
@@ -102,6 +105,36 @@ TEST(AirHockeyTask, PlayersCanBeScoredLikePolicies) {
   ASSERT_EQ(r.scores.size(), 4u);
   EXPECT_GT(r.mean, 1.0);  // the demonstrators keep rallies going in the test protocol too
   EXPECT_THROW_WITH(task.evaluate_player(-1, o), UsageError, "players 1..10", "got 0");
+}
+
+TEST(AirHockeyTask, ReproducesPerPlayerAndPooledAmountsWithTheAnova) {
+  TempDir dir;
+  tasks::AirHockeyTaskConfig config;
+  config.recording_seconds = 12;  // short recordings: 240 rows per player
+  config.combined_seconds = 100;  // drawn from all ten recordings
+  const tasks::AirHockeyTask task(config);
+  experiments::ReproduceOptions o;
+  o.demos = {5, 10, 100};
+  o.reps = 3;
+  o.jobs = 2;
+  o.out_dir = dir.file("exp");
+  o.rollouts = 2;
+  o.epochs = 2;
+  std::ostringstream log;
+  const auto records = experiments::reproduce(task, o, log);
+  ASSERT_EQ(records.size(), 18u);  // bc, stable_bc x 3 amounts x 3 repetitions
+  for (int k = 1; k <= 10; ++k) {
+    EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/data/subject" + std::to_string(k) + ".csv")) << k;
+    EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/data/subject" + std::to_string(k) + "_report.txt")) << k;
+  }
+  for (const auto& r : records) {
+    EXPECT_EQ(r.train_rows, r.key.demos * 20) << r.key.id();
+    EXPECT_EQ(r.tests.size(), 3u);
+  }
+  std::ifstream in(o.out_dir + "/summary.md");
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("Repeated-measures ANOVA: stable_bc vs bc x seconds of data in {5, 10}"), std::string::npos);
+  EXPECT_NE(md.find("F(1, 2)"), std::string::npos);  // 3 subjects
 }
 
 }  // namespace

@@ -127,7 +127,13 @@ RunData run_data(const tasks::Task& task, const ReproduceOptions& o, const RunKe
         datasets::save_csv(recording, path);
         write_text_atomically(fmt::format("{}/data/subject{}_report.txt", o.out_dir, subject + 1), report.str());
       }
-      pooled = pooled.x.defined() ? datasets::concat(pooled, recording) : recording;
+      if (pooled.size() > 0) {  // keep episode ids unique across subjects (rallies, not people, repeat)
+        const int64_t offset = *std::max_element(pooled.episode.begin(), pooled.episode.end()) + 1;
+        for (auto& e : recording.episode) e += offset;
+        pooled = datasets::concat(pooled, recording);
+      } else {
+        pooled = recording;
+      }
     }
     d.seed = data_seed(o.seed, key.demos, key.rep);
     d.demos = task.take_amount(pooled, key.demos, d.seed, o.out_dir + "/data");
