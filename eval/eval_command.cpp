@@ -65,7 +65,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)");
   cmd->add_option("--player", a->player, "Air hockey: evaluate simulated player K (1-10) instead of a policy")
       ->check(CLI::Range(1, 10));
-  cmd->add_option("--test-case", a->eval.test_case, "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, 2 direction changes)")
+  cmd->add_option("--test-case", a->eval.test_case,
+                  "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, "
+                  "2 direction changes, 3 hits from the demonstrations' launches)")
       ->capture_default_str();
   a->eval.rollouts = 0;
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")
