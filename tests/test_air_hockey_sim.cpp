@@ -65,7 +65,9 @@ TEST(AirHockeyTable, FastPuckDoesNotTunnelThroughTheRims) {
     const auto p = table.puck();
     ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]));
     ASSERT_LT(p[0], c.far_x) << "step " << k;
-    if (p[0] > c.near_x) ASSERT_LT(std::abs(p[1]), c.half_width) << "step " << k;
+    if (p[0] > c.near_x) {
+      ASSERT_LT(std::abs(p[1]), c.half_width) << "step " << k;
+    }
     ASSERT_LT(speed(table.puck_velocity()), 7.5) << "step " << k;  // bounces never add energy
   }
 }
