@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(stablebc VERSION 0.1.0 LANGUAGES CXX)
+project(stablebc VERSION 0.2.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -7,6 +7,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ProjectWarnings)
+include(StableBCLibrary)
 
 find_package(Torch REQUIRED)
 find_package(fmt REQUIRED)
@@ -19,63 +20,83 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(mujoco REQUIRED)
 
-# ---- core library: datasets, dynamics, loss, models, training --------------
-add_library(stablebc_core STATIC
-  src/common/allocator.cpp
-  src/common/atomic_file.cpp
-  src/common/error.cpp
-  datasets/dataset.cpp
-  datasets/csv_format.cpp
-  datasets/rows_json.cpp
-  datasets/batching.cpp
-  src/dynamics/single_integrator.cpp
-  src/dynamics/quadrotor.cpp
-  src/dynamics/registry.cpp
-  src/loss/closed_loop_jacobian.cpp
-  src/loss/eigen_term.cpp
-  src/loss/stable_bc_loss.cpp
-  models/policy.cpp
-  models/torchscript_export.cpp
-  models/autoencoder.cpp
-  src/training/trainer.cpp
-  src/training/checkpoint.cpp
-  src/training/demo_data.cpp
-  src/training/stability_report.cpp
-  src/training/train_run.cpp
-  src/training/autoencoder_training.cpp
-  src/envs/intersection.cpp
-  src/envs/quadrotor_room.cpp
-  src/envs/point_mass.cpp
-  src/envs/air_hockey_table.cpp
-  src/envs/air_hockey_camera.cpp
-  src/envs/air_hockey_game.cpp
-  src/vision/puck_tracker.cpp
-  src/experts/boltzmann_expert.cpp
-  src/experts/mppi.cpp
-  src/experts/air_hockey_player.cpp
-  src/augment/ccil.cpp
-  src/augment/ccil_learned.cpp
-  src/tasks/task.cpp
-  src/tasks/intersection_task.cpp
-  src/tasks/quadrotor_flights.cpp
-  src/tasks/quadrotor_task.cpp
-  src/tasks/quadrotor_dart.cpp
-  src/tasks/visual_task.cpp
-  src/tasks/air_hockey_task.cpp
-  src/stats/summary.cpp
-  src/stats/rm_anova.cpp
-  src/plot/gnuplot.cpp
-  src/experiments/run_record.cpp
-  src/experiments/reproduce.cpp
-  src/experiments/summary_report.cpp
-)
-target_include_directories(stablebc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_include_directories(stablebc_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_features(stablebc_core PUBLIC cxx_std_17)
-target_link_libraries(stablebc_core PUBLIC ${TORCH_LIBRARIES} fmt::fmt
-                      nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Boost::headers
-                      Threads::Threads Eigen3::Eigen ${OpenCV_LIBS} mujoco::mujoco)
-stablebc_set_warnings(stablebc_core)
+# ---- the libraries, one per layer (cmake/StableBCLibrary.cmake) --------------
+# stablebc::core: datasets, dynamics, the Stable-BC loss, models, training and
+# export. Needs only LibTorch and fmt at a consumer's link (Eigen and
+# nlohmann-json are used inside, header-only).
+stablebc_add_library(core
+  HEADER_DIRS src/common datasets src/dynamics src/loss models src/training
+  SOURCES
+    src/common/allocator.cpp
+    src/common/atomic_file.cpp
+    src/common/error.cpp
+    datasets/dataset.cpp
+    datasets/csv_format.cpp
+    datasets/rows_json.cpp
+    datasets/batching.cpp
+    src/dynamics/single_integrator.cpp
+    src/dynamics/quadrotor.cpp
+    src/dynamics/registry.cpp
+    src/loss/closed_loop_jacobian.cpp
+    src/loss/eigen_term.cpp
+    src/loss/stable_bc_loss.cpp
+    models/policy.cpp
+    models/torchscript_export.cpp
+    models/autoencoder.cpp
+    src/training/trainer.cpp
+    src/training/checkpoint.cpp
+    src/training/demo_data.cpp
+    src/training/stability_report.cpp
+    src/training/train_run.cpp
+    src/training/autoencoder_training.cpp)
+target_link_libraries(stablebc_core
+  PUBLIC ${TORCH_LIBRARIES}
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:Eigen3::Eigen>)
+
+# stablebc::tasks: the paper's four experiments (environments, experts, the
+# puck tracker, CCIL augmentation, tasks) and the statistics and figures their
+# evaluations report. Adds OpenCV, MuJoCo and OpenMP.
+stablebc_add_library(tasks
+  HEADER_DIRS src/envs src/experts src/vision src/augment src/tasks src/stats src/plot
+  SOURCES
+    src/envs/intersection.cpp
+    src/envs/quadrotor_room.cpp
+    src/envs/point_mass.cpp
+    src/envs/air_hockey_table.cpp
+    src/envs/air_hockey_camera.cpp
+    src/envs/air_hockey_game.cpp
+    src/vision/puck_tracker.cpp
+    src/experts/boltzmann_expert.cpp
+    src/experts/mppi.cpp
+    src/experts/air_hockey_player.cpp
+    src/augment/ccil.cpp
+    src/augment/ccil_learned.cpp
+    src/tasks/task.cpp
+    src/tasks/intersection_task.cpp
+    src/tasks/quadrotor_flights.cpp
+    src/tasks/quadrotor_task.cpp
+    src/tasks/quadrotor_dart.cpp
+    src/tasks/visual_task.cpp
+    src/tasks/air_hockey_task.cpp
+    src/stats/summary.cpp
+    src/stats/rm_anova.cpp
+    src/plot/gnuplot.cpp)
+target_include_directories(stablebc_tasks SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(stablebc_tasks
+  PUBLIC stablebc_core ${OpenCV_LIBS}
+  PRIVATE fmt::fmt mujoco::mujoco OpenMP::OpenMP_CXX $<BUILD_INTERFACE:Boost::headers>
+          $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:Eigen3::Eigen>)
+
+# stablebc::experiments: the resumable experiment runner and its reports.
+stablebc_add_library(experiments
+  HEADER_DIRS src/experiments
+  SOURCES
+    src/experiments/run_record.cpp
+    src/experiments/reproduce.cpp
+    src/experiments/summary_report.cpp)
+target_link_libraries(stablebc_experiments
+  PUBLIC stablebc_tasks
+  PRIVATE fmt::fmt Threads::Threads $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 
 # ---- the stablebc command line ----------------------------------------------
 add_executable(stablebc
@@ -90,17 +111,37 @@ add_executable(stablebc
   eval/eval_command.cpp
   eval/reproduce_command.cpp
 )
-target_link_libraries(stablebc PRIVATE stablebc_core CLI11::CLI11)
-# Where the shipped reference data (the paper's published curves) lives.
-target_compile_definitions(stablebc PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(stablebc PRIVATE stablebc::experiments fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
+# The command line's private headers (src/cli) are included from the source root.
+target_include_directories(stablebc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Where the shipped reference data (the paper's published curves) lives in
+# this tree; an installed binary finds its own copy (cli/cli_support.h).
+target_compile_definitions(stablebc PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                           STABLEBC_VERSION="${PROJECT_VERSION}")
 stablebc_set_warnings(stablebc)
+
+install(TARGETS stablebc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The paper's published curves, found by an installed binary next to itself.
+install(DIRECTORY datasets/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stablebc/reference)
+
+# ---- the installable CMake package: find_package(StableBC 0.2 COMPONENTS core) --
+include(CMakePackageConfigHelpers)
+set(STABLEBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/StableBC)
+configure_package_config_file(cmake/StableBCConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/StableBCConfig.cmake INSTALL_DESTINATION ${STABLEBC_CMAKE_DIR})
+# 0.x: a new minor version may change the API, so only 0.2.* satisfies 0.2.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/StableBCConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/StableBCConfig.cmake
+              ${PROJECT_BINARY_DIR}/StableBCConfigVersion.cmake
+        DESTINATION ${STABLEBC_CMAKE_DIR})
 
 # ---- speed (Google Benchmark), not a test -----------------------------------
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
-                 eval/benchmarks/air_hockey_bench.cpp)
-  target_link_libraries(stablebc_bench PRIVATE stablebc_core benchmark::benchmark)
+                 eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp)
+  target_link_libraries(stablebc_bench PRIVATE stablebc::experiments OpenMP::OpenMP_CXX benchmark::benchmark)
   stablebc_set_warnings(stablebc_bench)
 endif()
 

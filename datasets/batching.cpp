@@ -1,4 +1,4 @@
-#include "datasets/batching.h"
+#include "stablebc/datasets/batching.h"
 
 #include <torch/torch.h>
 
@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "src/common/random.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::datasets {
 

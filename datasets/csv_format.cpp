@@ -1,4 +1,4 @@
-#include "datasets/csv_format.h"
+#include "stablebc/datasets/csv_format.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -10,8 +10,8 @@
 #include <map>
 #include <sstream>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::datasets {
 namespace {
@@ -93,6 +93,35 @@ Layout parse_header(const std::string& path, int line, const std::vector<std::st
   return layout;
 }
 
+// The layout of a user's own header: each named column looked up by name.
+Layout map_header(const std::string& path, int line, const std::vector<std::string>& names,
+                  const CsvColumns& columns) {
+  std::map<std::string, int> where;
+  for (int c = 0; c < static_cast<int>(names.size()); ++c) {
+    if (where.count(names[c]))
+      throw_input_error(path, line, c + 1, "duplicate column '" + names[c] + "'");
+    where[names[c]] = c;
+  }
+  auto find = [&](const std::string& name) {
+    const auto it = where.find(name);
+    if (it == where.end()) {
+      std::string listed;
+      for (size_t c = 0; c < names.size() && c < 12; ++c) listed += (c ? ", " : "") + names[c];
+      if (names.size() > 12) listed += ", ...";
+      throw_input_error(path, line, 0,
+                        "no column '" + name + "' in the header (it has: " + listed + ")");
+    }
+    return it->second;
+  };
+  Layout layout;
+  for (const auto& name : columns.x) layout.x_cols.push_back(find(name));
+  for (const auto& name : columns.y) layout.y_cols.push_back(find(name));
+  for (const auto& name : columns.u) layout.u_cols.push_back(find(name));
+  if (!columns.episode.empty()) layout.episode_col = find(columns.episode);
+  if (!columns.t.empty()) layout.t_col = find(columns.t);
+  return layout;
+}
+
 double parse_number(const std::string& path, int line, int column, const std::string& field) {
   if (field.empty()) throw_input_error(path, line, column, "empty field");
   errno = 0;
@@ -129,6 +158,10 @@ CsvLoadOptions states_for_policy(int64_t nx, int64_t ny) {
 }
 
 Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
+  const CsvColumns& named = options.columns;
+  if (named.x.empty() && (!named.y.empty() || !named.u.empty() || !named.episode.empty() ||
+                          !named.t.empty()))
+    throw_input_error(path, 0, 0, "CsvColumns names y, u, episode or t columns but no x column");
   std::ifstream in(path);
   if (!in) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
 
@@ -145,7 +178,8 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
     if (text.empty() || text[0] == '#') continue;
     const auto fields = split_fields(text);
     if (!have_header) {
-      layout = parse_header(path, line, fields);
+      layout = options.columns.x.empty() ? parse_header(path, line, fields)
+                                         : map_header(path, line, fields, options.columns);
       width = fields.size();
       have_header = true;
       check_dimension(path, "x", layout.x_cols.size(), options.expect_nx);

@@ -1,4 +1,4 @@
-#include "datasets/dataset.h"
+#include "stablebc/datasets/dataset.h"
 
 #include <torch/torch.h>
 

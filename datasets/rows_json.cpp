@@ -1,4 +1,4 @@
-#include "datasets/rows_json.h"
+#include "stablebc/datasets/rows_json.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::datasets {
 

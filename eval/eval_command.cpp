@@ -6,12 +6,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "models/torchscript_export.h"
+#include "stablebc/models/torchscript_export.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/common/error.h"
-#include "src/tasks/air_hockey_task.h"
-#include "src/tasks/task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/tasks/air_hockey_task.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {
 namespace {

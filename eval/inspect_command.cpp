@@ -7,12 +7,12 @@
 #include <iostream>
 #include <memory>
 
-#include "datasets/csv_format.h"
-#include "models/torchscript_export.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/models/torchscript_export.h"
 #include "src/cli/commands.h"
-#include "src/common/atomic_file.h"
-#include "src/dynamics/dynamics.h"
-#include "src/training/stability_report.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/training/stability_report.h"
 
 namespace stablebc::cli {
 namespace {

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <memory>
 
-#include "datasets/csv_format.h"
-#include "models/torchscript_export.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/models/torchscript_export.h"
 #include "src/cli/commands.h"
 
 namespace stablebc::cli {

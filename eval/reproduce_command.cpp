@@ -7,9 +7,9 @@
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/common/error.h"
-#include "src/experiments/reproduce.h"
-#include "src/tasks/task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {
 namespace {
@@ -39,7 +39,7 @@ void run_reproduce(ReproduceArgs a) {
   }
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
   if (o.paper_curve.empty() && task->name() == "intersection")
-    o.paper_curve = std::string(STABLEBC_SOURCE_DIR) + "/datasets/reference/intersection_paper.csv";
+    o.paper_curve = reference_data_dir() + "/intersection_paper.csv";
   experiments::reproduce(*task, o, std::cout);
 }
 

@@ -1,13 +1,13 @@
-#include "models/autoencoder.h"
+#include "stablebc/models/autoencoder.h"
 
 #include <torch/torch.h>
 
 #include <cmath>
 #include <filesystem>
 
-#include "models/policy.h"
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::models {
 namespace {

@@ -1,11 +1,11 @@
-#include "models/policy.h"
+#include "stablebc/models/policy.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include <cmath>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::models {
 

@@ -1,4 +1,4 @@
-#include "models/torchscript_export.h"
+#include "stablebc/models/torchscript_export.h"
 
 #include <fmt/format.h>
 #include <torch/script.h>
@@ -6,8 +6,8 @@
 
 #include <filesystem>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::models {
 namespace {

@@ -1,16 +1,17 @@
 #pragma once
-// Deployment: the trained policy as a TorchScript module whose
-//   forward(state: Tensor[B, nx+ny]) -> Tensor[B, nu]
-// has the input normalisation and output map built in (state = x then y, output
-// unclipped), with attributes nx, ny, nu, algorithm, dynamics and task. It loads
-// with torch::jit::load in C++ and torch.jit.load in Python.
+/// \file
+/// Deployment: the trained policy as a TorchScript module whose
+///   forward(state: Tensor[B, nx+ny]) -> Tensor[B, nu]
+/// has the input normalisation and output map built in (state = x then y, output
+/// unclipped), with attributes nx, ny, nu, algorithm, dynamics and task. It loads
+/// with torch::jit::load in C++ and torch.jit.load in Python.
 #include <torch/types.h>
 
 #include <memory>
 #include <string>
 
-#include "models/autoencoder.h"
-#include "models/policy.h"
+#include "stablebc/models/autoencoder.h"
+#include "stablebc/models/policy.h"
 
 namespace torch::jit {
 struct Module;
@@ -19,26 +20,26 @@ struct Module;
 namespace stablebc::models {
 
 struct ExportInfo {
-  std::string algorithm;  // e.g. "bc", "stable_bc"
-  std::string dynamics;   // e.g. "single_integrator"
-  std::string task;       // e.g. "generic", "intersection"
-  // With an encoder (the visual task's frozen autoencoder), the exported
-  // forward takes (x, raw pixels) and feeds (x, E(pixels)) to the policy;
-  // the file's ny is then the pixel count.
+  std::string algorithm;  ///< e.g. "bc", "stable_bc"
+  std::string dynamics;   ///< e.g. "single_integrator"
+  std::string task;       ///< e.g. "generic", "intersection"
+  /// With an encoder (the visual task's frozen autoencoder), the exported
+  /// forward takes (x, raw pixels) and feeds (x, E(pixels)) to the policy;
+  /// the file's ny is then the pixel count.
   AutoencoderImpl* encoder = nullptr;
 };
 
-// Writes the module to `path` atomically.
+/// Writes the module to `path` atomically.
 void export_policy(Policy& policy, const ExportInfo& info, const std::string& path);
 
-// What an exported file says about itself.
+/// What an exported file says about itself.
 struct ExportedPolicyInfo {
   int64_t nx = 0, ny = 0, nu = 0;
   std::string algorithm, dynamics, task;
 };
 
-// A loaded exported policy: the module and its attributes. Throws InputError
-// naming the file when it is missing, not TorchScript, or lacks the attributes.
+/// A loaded exported policy: the module and its attributes. Throws InputError
+/// naming the file when it is missing, not TorchScript, or lacks the attributes.
 class ExportedPolicy {
  public:
   explicit ExportedPolicy(const std::string& path);
@@ -48,9 +49,9 @@ class ExportedPolicy {
 
   const ExportedPolicyInfo& info() const { return info_; }
   const std::string& path() const { return path_; }
-  // state [B, nx + ny] (any float dtype) -> action [B, nu], float32.
+  /// state [B, nx + ny] (any float dtype) -> action [B, nu], float32.
   torch::Tensor forward(const torch::Tensor& state);
-  // Throws InputError if the policy does not have these dimensions.
+  /// Throws InputError if the policy does not have these dimensions.
   void expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const;
 
  private:

@@ -21,7 +21,10 @@ add_executable(stablebc_tests
   test_air_hockey_task.cpp
   test_rm_anova.cpp
 )
-target_link_libraries(stablebc_tests PRIVATE stablebc_core GTest::gtest GTest::gtest_main)
+target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX
+                      nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+# tests/support/ is included from the source root.
+target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stablebc_tests PRIVATE
   STABLEBC_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   STABLEBC_PYTHON="/usr/bin/python3")
@@ -33,3 +36,50 @@ gtest_discover_tests(stablebc_tests DISCOVERY_TIMEOUT 60)
 # The command line: bad arguments give one line and exit code 2.
 add_test(NAME cli_bad_argument
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_argument.cmake)
+
+# The installed package and the examples built against it, each as its own
+# CMake project (examples/). A consumer of stablebc::core links neither OpenCV
+# nor MuJoCo nor Boost; the deployment example links LibTorch alone.
+set(STABLEBC_TEST_PREFIX ${PROJECT_BINARY_DIR}/test-install)
+set(STABLEBC_EXAMPLES_BINARY ${PROJECT_BINARY_DIR}/examples)
+add_test(NAME package_install
+  COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${STABLEBC_TEST_PREFIX})
+set_tests_properties(package_install PROPERTIES FIXTURES_SETUP stablebc_package)
+
+function(stablebc_example_build name forbid)
+  add_test(NAME example_${name}_build
+    COMMAND ${CMAKE_COMMAND} -DEXAMPLE=${PROJECT_SOURCE_DIR}/examples/${name}
+            -DBINARY=${STABLEBC_EXAMPLES_BINARY}/${name} -DPREFIX=${STABLEBC_TEST_PREFIX}
+            -DTARGET=${name} "-DFORBID=${forbid}" -P ${CMAKE_CURRENT_SOURCE_DIR}/package_example.cmake)
+  set_tests_properties(example_${name}_build PROPERTIES
+    FIXTURES_REQUIRED stablebc_package FIXTURES_SETUP example_${name})
+endfunction()
+stablebc_example_build(train_own_data "opencv;mujoco;boost")
+stablebc_example_build(custom_dynamics "opencv;mujoco;boost")
+stablebc_example_build(deploy_policy "stablebc;opencv;mujoco;boost")
+
+add_test(NAME example_train_own_data
+  COMMAND ${CMAKE_COMMAND} "-DEXPECT=stable_bc: final MSE" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
+          ${STABLEBC_EXAMPLES_BINARY}/train_own_data/train_own_data
+          ${PROJECT_SOURCE_DIR}/examples/train_own_data/robot_log.csv
+          ${STABLEBC_EXAMPLES_BINARY}/own_robot)
+set_tests_properties(example_train_own_data PROPERTIES
+  FIXTURES_REQUIRED example_train_own_data FIXTURES_SETUP own_robot_policy)
+add_test(NAME example_deploy_policy
+  COMMAND ${CMAKE_COMMAND} "-DEXPECT=latency per call: median" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
+          ${STABLEBC_EXAMPLES_BINARY}/deploy_policy/deploy_policy
+          ${STABLEBC_EXAMPLES_BINARY}/own_robot/stable_bc/policy.pt --calls 2000 --rate-hz 1000)
+set_tests_properties(example_deploy_policy PROPERTIES
+  FIXTURES_REQUIRED "example_deploy_policy;own_robot_policy")
+add_test(NAME example_custom_dynamics
+  COMMAND ${CMAKE_COMMAND} "-DEXPECT=stable_bc_model_based: upright" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
+          ${STABLEBC_EXAMPLES_BINARY}/custom_dynamics/custom_dynamics 100)
+set_tests_properties(example_custom_dynamics PROPERTIES FIXTURES_REQUIRED example_custom_dynamics)
+
+# The API reference builds from the public headers without a warning.
+find_program(DOXYGEN_EXECUTABLE doxygen)
+if(DOXYGEN_EXECUTABLE)
+  add_test(NAME api_docs COMMAND ${CMAKE_COMMAND} -E env
+           STABLEBC_DOCS_OUT=${PROJECT_BINARY_DIR}/docs ${DOXYGEN_EXECUTABLE} docs/Doxyfile
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

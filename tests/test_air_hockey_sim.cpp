@@ -4,12 +4,12 @@
 
 #include <cmath>
 
-#include "src/common/error.h"
-#include "src/envs/air_hockey_camera.h"
-#include "src/envs/air_hockey_game.h"
-#include "src/envs/air_hockey_table.h"
-#include "src/experts/air_hockey_player.h"
-#include "src/vision/puck_tracker.h"
+#include "stablebc/common/error.h"
+#include "stablebc/envs/air_hockey_camera.h"
+#include "stablebc/envs/air_hockey_game.h"
+#include "stablebc/envs/air_hockey_table.h"
+#include "stablebc/experts/air_hockey_player.h"
+#include "stablebc/vision/puck_tracker.h"
 
 namespace stablebc {
 namespace {

@@ -7,11 +7,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "models/policy.h"
-#include "models/torchscript_export.h"
-#include "src/common/error.h"
-#include "src/experiments/reproduce.h"
-#include "src/tasks/air_hockey_task.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/tasks/air_hockey_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <set>
 
-#include "datasets/batching.h"
+#include "stablebc/datasets/batching.h"
 
 namespace stablebc::datasets {
 namespace {

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "src/augment/ccil.h"
-#include "src/common/error.h"
+#include "stablebc/augment/ccil.h"
+#include "stablebc/common/error.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::augment {
@@ -28,8 +28,8 @@ TEST(Ccil, CopiesReachTheDemonstratedNextState) {
 }  // namespace
 }  // namespace stablebc::augment
 
-#include "src/augment/ccil_learned.h"
-#include "src/tasks/intersection_task.h"
+#include "stablebc/augment/ccil_learned.h"
+#include "stablebc/tasks/intersection_task.h"
 
 namespace stablebc::augment {
 namespace {

@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "models/policy.h"
-#include "src/dynamics/linear.h"
-#include "src/dynamics/quadrotor.h"
-#include "src/dynamics/single_integrator.h"
-#include "src/loss/closed_loop_jacobian.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/dynamics/linear.h"
+#include "stablebc/dynamics/quadrotor.h"
+#include "stablebc/dynamics/single_integrator.h"
+#include "stablebc/loss/closed_loop_jacobian.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "datasets/csv_format.h"
-#include "src/common/error.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/common/error.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::datasets {
@@ -133,6 +133,45 @@ TEST(DatasetCsv, ActionsOptionalForPrediction) {
   const auto d = load_csv(dir.file("d.csv"), opt);
   EXPECT_EQ(d.nu(), 0);
   EXPECT_EQ(d.size(), 1);
+}
+
+TEST(DatasetCsv, OwnLayoutMapsNamedColumnsAndIgnoresTheRest) {
+  TempDir dir;
+  write_file(dir.file("log.csv"),
+             "stamp,run,pos_x,pos_y,goal,cmd,battery\n"
+             "0.0,3,1.5,2.5,9,0.25,12.1\n"
+             "0.1,3,1.6,2.6,9,0.5,12.0\n"
+             "0.0,4,-1,-2,8,0.75,11.9\n");
+  CsvLoadOptions options;
+  options.columns.x = {"pos_y", "pos_x"};  // order as named, not as in the file
+  options.columns.y = {"goal"};
+  options.columns.u = {"cmd"};
+  options.columns.episode = "run";
+  const auto d = load_csv(dir.file("log.csv"), options);
+  ASSERT_EQ(d.size(), 3);
+  ASSERT_EQ(d.nx(), 2);
+  EXPECT_EQ(d.x[1][0].item<double>(), 2.6);
+  EXPECT_EQ(d.x[1][1].item<double>(), 1.6);
+  EXPECT_EQ(d.y[2][0].item<double>(), 8.0);
+  EXPECT_EQ(d.u[0][0].item<double>(), 0.25);
+  EXPECT_EQ(d.episode, (std::vector<int64_t>{3, 3, 4}));
+  EXPECT_EQ(d.t, (std::vector<int64_t>{0, 0, 0}));
+  EXPECT_EQ(d.num_episodes(), 2);
+}
+
+TEST(DatasetCsv, OwnLayoutNamesAMissingColumnAndABadValue) {
+  TempDir dir;
+  write_file(dir.file("log.csv"), "a,b,c\n1,2,3\n4,oops,6\n");
+  CsvLoadOptions options;
+  options.columns.x = {"a"};
+  options.columns.u = {"speed"};
+  EXPECT_THROW_WITH(load_csv(dir.file("log.csv"), options), InputError, "log.csv:1:",
+                    "no column 'speed'", "it has: a, b, c");
+  options.columns.u = {"b"};
+  EXPECT_THROW_WITH(load_csv(dir.file("log.csv"), options), InputError, "log.csv:3:",
+                    "'oops' is not a number");
+  options.columns.x.clear();
+  EXPECT_THROW_WITH(load_csv(dir.file("log.csv"), options), InputError, "no x column");
 }
 
 }  // namespace

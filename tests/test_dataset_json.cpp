@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "datasets/rows_json.h"
-#include "src/common/error.h"
+#include "stablebc/datasets/rows_json.h"
+#include "stablebc/common/error.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::datasets {

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "models/policy.h"
-#include "src/loss/eigen_term.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/loss/eigen_term.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {

@@ -7,10 +7,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "models/policy.h"
-#include "src/dynamics/quadrotor.h"
-#include "src/dynamics/single_integrator.h"
-#include "src/loss/stable_bc_loss.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/dynamics/quadrotor.h"
+#include "stablebc/dynamics/single_integrator.h"
+#include "stablebc/loss/stable_bc_loss.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {

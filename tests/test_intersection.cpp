@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "models/torchscript_export.h"
-#include "src/common/error.h"
-#include "src/common/random.h"
-#include "src/envs/intersection.h"
-#include "src/tasks/intersection_task.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/random.h"
+#include "stablebc/envs/intersection.h"
+#include "stablebc/tasks/intersection_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::tasks {

@@ -6,15 +6,15 @@
 #include <filesystem>
 #include <sstream>
 
-#include "models/policy.h"
-#include "models/torchscript_export.h"
-#include "src/common/error.h"
-#include "src/common/random.h"
-#include "src/envs/quadrotor_room.h"
-#include "src/experiments/reproduce.h"
-#include "src/experts/mppi.h"
-#include "src/stats/summary.h"
-#include "src/tasks/quadrotor_task.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/random.h"
+#include "stablebc/envs/quadrotor_room.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/experts/mppi.h"
+#include "stablebc/stats/summary.h"
+#include "stablebc/tasks/quadrotor_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {

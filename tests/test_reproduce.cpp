@@ -5,10 +5,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "src/common/error.h"
-#include "src/experiments/reproduce.h"
-#include "src/experiments/run_record.h"
-#include "src/tasks/intersection_task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/run_record.h"
+#include "stablebc/tasks/intersection_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "src/stats/rm_anova.h"
-#include "src/stats/summary.h"
+#include "stablebc/stats/rm_anova.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc {
 namespace {

@@ -1,10 +1,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "models/policy.h"
-#include "src/common/error.h"
-#include "src/dynamics/single_integrator.h"
-#include "src/loss/stable_bc_loss.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/single_integrator.h"
+#include "stablebc/loss/stable_bc_loss.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "src/stats/summary.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::stats {
 namespace {

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <fstream>
 
-#include "models/torchscript_export.h"
-#include "src/common/error.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/error.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::models {

@@ -3,11 +3,11 @@
 
 #include <filesystem>
 
-#include "src/common/error.h"
-#include "src/dynamics/single_integrator.h"
-#include "src/training/demo_data.h"
-#include "src/training/train_run.h"
-#include "src/training/trainer.h"
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/single_integrator.h"
+#include "stablebc/training/demo_data.h"
+#include "stablebc/training/train_run.h"
+#include "stablebc/training/trainer.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::training {

@@ -5,14 +5,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "datasets/csv_format.h"
-#include "models/autoencoder.h"
-#include "models/policy.h"
-#include "models/torchscript_export.h"
-#include "src/common/error.h"
-#include "src/envs/point_mass.h"
-#include "src/experiments/reproduce.h"
-#include "src/tasks/visual_task.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/models/autoencoder.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/error.h"
+#include "stablebc/envs/point_mass.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/tasks/visual_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {

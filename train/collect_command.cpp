@@ -7,13 +7,13 @@
 #include <iostream>
 #include <memory>
 
-#include "datasets/csv_format.h"
+#include "stablebc/datasets/csv_format.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/common/error.h"
-#include "src/tasks/task.h"
-#include "src/tasks/air_hockey_task.h"
-#include "src/tasks/visual_task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/tasks/task.h"
+#include "stablebc/tasks/air_hockey_task.h"
+#include "stablebc/tasks/visual_task.h"
 
 namespace stablebc::cli {
 namespace {

@@ -8,14 +8,14 @@
 #include <iostream>
 #include <memory>
 
-#include "datasets/csv_format.h"
-#include "models/torchscript_export.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/models/torchscript_export.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/dynamics/dynamics.h"
-#include "src/training/demo_data.h"
-#include "src/training/stability_report.h"
-#include "src/training/train_run.h"
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/training/demo_data.h"
+#include "stablebc/training/stability_report.h"
+#include "stablebc/training/train_run.h"
 
 namespace stablebc::cli {
 namespace {

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <memory>
 
-#include "datasets/csv_format.h"
-#include "datasets/rows_json.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/datasets/rows_json.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 

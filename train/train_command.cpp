@@ -9,12 +9,12 @@
 #include <map>
 #include <memory>
 
-#include "datasets/csv_format.h"
+#include "stablebc/datasets/csv_format.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/common/error.h"
-#include "src/tasks/task.h"
-#include "src/training/train_run.h"
+#include "stablebc/common/error.h"
+#include "stablebc/tasks/task.h"
+#include "stablebc/training/train_run.h"
 
 namespace stablebc::cli {
 namespace {

@@ -3,8 +3,8 @@
 // tracking the puck in it, and the whole game step (all three).
 #include <benchmark/benchmark.h>
 
-#include "src/envs/air_hockey_game.h"
-#include "src/vision/puck_tracker.h"
+#include "stablebc/envs/air_hockey_game.h"
+#include "stablebc/vision/puck_tracker.h"
 
 namespace {
 

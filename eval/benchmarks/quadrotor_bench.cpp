@@ -6,11 +6,11 @@
 #include <omp.h>
 #include <torch/torch.h>
 
-#include "models/policy.h"
-#include "src/common/random.h"
-#include "src/dynamics/quadrotor.h"
-#include "src/experts/mppi.h"
-#include "src/loss/stable_bc_loss.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/common/random.h"
+#include "stablebc/dynamics/quadrotor.h"
+#include "stablebc/experts/mppi.h"
+#include "stablebc/loss/stable_bc_loss.h"
 
 namespace {
 

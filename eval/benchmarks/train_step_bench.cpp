@@ -4,10 +4,10 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include "models/policy.h"
-#include "src/common/allocator.h"
-#include "src/dynamics/single_integrator.h"
-#include "src/loss/stable_bc_loss.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/common/allocator.h"
+#include "stablebc/dynamics/single_integrator.h"
+#include "stablebc/loss/stable_bc_loss.h"
 
 namespace {
 

@@ -1,9 +1,9 @@
-#include "src/augment/ccil.h"
+#include "stablebc/augment/ccil.h"
 
 #include <torch/torch.h>
 
-#include "src/common/random.h"
-#include "src/common/normal.h"
+#include "stablebc/common/random.h"
+#include "stablebc/common/normal.h"
 
 namespace stablebc::augment {
 

@@ -1,21 +1,22 @@
 #pragma once
-// CCIL data augmentation (Ke et al. 2023), in the reference's minimal form for
-// known dynamics x(t+1) = x(t) + u: for every pair, copies whose robot state
-// is perturbed, x' = x + N(0, noise_std^2), labelled with the action that
-// still reaches the demonstrated next state, u' = (x + u) - x'.
+/// \file
+/// CCIL data augmentation (Ke et al. 2023), in the reference's minimal form for
+/// known dynamics x(t+1) = x(t) + u: for every pair, copies whose robot state
+/// is perturbed, x' = x + N(0, noise_std^2), labelled with the action that
+/// still reaches the demonstrated next state, u' = (x + u) - x'.
 #include <cstdint>
 
-#include "datasets/dataset.h"
+#include "stablebc/datasets/dataset.h"
 
 namespace stablebc::augment {
 
 struct CcilOptions {
-  int64_t copies = 3;      // perturbed copies per demonstrated pair
-  double noise_std = 0.2;  // std of the robot-state perturbation, m
+  int64_t copies = 3;      ///< perturbed copies per demonstrated pair
+  double noise_std = 0.2;  ///< std of the robot-state perturbation, m
 };
 
-// The demonstrations followed by their perturbed copies (episode ids and time
-// steps are kept, so a split by episode keeps each copy with its original).
+/// The demonstrations followed by their perturbed copies (episode ids and time
+/// steps are kept, so a split by episode keeps each copy with its original).
 datasets::Dataset ccil_augment(const datasets::Dataset& demos, const CcilOptions& options,
                                uint64_t seed);
 

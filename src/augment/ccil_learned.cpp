@@ -1,11 +1,11 @@
-#include "src/augment/ccil_learned.h"
+#include "stablebc/augment/ccil_learned.h"
 
 #include <torch/torch.h>
 
-#include "datasets/batching.h"
-#include "models/policy.h"
-#include "src/common/error.h"
-#include "src/loss/closed_loop_jacobian.h"
+#include "stablebc/datasets/batching.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/common/error.h"
+#include "stablebc/loss/closed_loop_jacobian.h"
 
 namespace stablebc::augment {
 namespace {

@@ -3,9 +3,11 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
+#include <filesystem>
+#include <system_error>
 #include <sstream>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::cli {
 
@@ -53,6 +55,17 @@ std::vector<int64_t> parse_int_list(const std::string& text, const std::string& 
   }
   if (values.empty()) throw UsageError(flag + ": expected at least one value");
   return values;
+}
+
+std::string reference_data_dir() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "stablebc" / "reference";
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
+  return std::string(STABLEBC_SOURCE_DIR) + "/datasets/reference";
 }
 
 }  // namespace stablebc::cli

@@ -17,6 +17,11 @@ const CLI::Validator& non_negative();
 // "64,64" -> {64, 64}; throws InputError naming `flag` on anything else.
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag);
 
+// The folder of the shipped reference data (the paper's published curves):
+// <prefix>/share/stablebc/reference next to an installed binary, else the
+// source tree's datasets/reference.
+std::string reference_data_dir();
+
 // Exit codes: 0 success, 1 a run failed (bad data, diverged), 2 bad arguments.
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;

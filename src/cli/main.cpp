@@ -8,8 +8,8 @@
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "src/common/allocator.h"
-#include "src/common/error.h"
+#include "stablebc/common/allocator.h"
+#include "stablebc/common/error.h"
 
 namespace {
 
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   CLI::App app{"stablebc: behavior cloning with the Stable-BC loss (Mehta et al., RA-L 2025)",
                "stablebc"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "stablebc 0.1.0");
+  app.set_version_flag("--version", "stablebc " STABLEBC_VERSION);
   stablebc::cli::add_collect_command(app);
   stablebc::cli::add_train_command(app);
   stablebc::cli::add_predict_command(app);

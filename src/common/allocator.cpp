@@ -1,4 +1,4 @@
-#include "src/common/allocator.h"
+#include "stablebc/common/allocator.h"
 
 #include <malloc.h>
 

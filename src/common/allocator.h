@@ -6,7 +6,7 @@
 // (measured: BC at batch 1000 takes 0.55 instead of 0.78 ms per step).
 namespace stablebc {
 
-// Call once at program start, before any tensor is allocated.
+/// Call once at program start, before any tensor is allocated.
 void tune_allocator();
 
 }  // namespace stablebc

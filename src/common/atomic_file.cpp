@@ -1,11 +1,11 @@
-#include "src/common/atomic_file.h"
+#include "stablebc/common/atomic_file.h"
 
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <system_error>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc {
 namespace fs = std::filesystem;

@@ -1,20 +1,21 @@
 #pragma once
-// Results are written to a temporary file beside the target and renamed into
-// place, so an interrupted run never leaves a half-written file behind.
+/// \file
+/// Results are written to a temporary file beside the target and renamed into
+/// place, so an interrupted run never leaves a half-written file behind.
 #include <functional>
 #include <string>
 
 namespace stablebc {
 
-// Calls `write(tmp_path)` to fill a temporary file, then renames it to `path`.
-// The temporary file is removed if `write` throws.
+/// Calls `write(tmp_path)` to fill a temporary file, then renames it to `path`.
+/// The temporary file is removed if `write` throws.
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string& tmp_path)>& write);
 
-// Writes `text` to `path` atomically.
+/// Writes `text` to `path` atomically.
 void write_text_atomically(const std::string& path, const std::string& text);
 
-// Creates `dir` and its parents; throws InputError naming `dir` on failure.
+/// Creates `dir` and its parents; throws InputError naming `dir` on failure.
 void ensure_directory(const std::string& dir);
 
 }  // namespace stablebc

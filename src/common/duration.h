@@ -1,5 +1,6 @@
 #pragma once
-// Durations for progress lines: "42s", "3m07s", "1h05m".
+/// \file
+/// Durations for progress lines: "42s", "3m07s", "1h05m".
 #include <cmath>
 #include <cstdint>
 #include <string>

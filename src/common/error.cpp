@@ -1,4 +1,4 @@
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc {
 

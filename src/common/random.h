@@ -1,13 +1,14 @@
 #pragma once
-// Seeded random draws whose results do not depend on the standard library's
-// distribution implementations: the same seed gives the same numbers anywhere.
+/// \file
+/// Seeded random draws whose results do not depend on the standard library's
+/// distribution implementations: the same seed gives the same numbers anywhere.
 #include <cstdint>
 #include <random>
 #include <vector>
 
 namespace stablebc {
 
-// A generator for stream `stream` of run `seed` (e.g. stream = epoch).
+/// A generator for stream `stream` of run `seed` (e.g. stream = epoch).
 inline std::mt19937_64 make_rng(uint64_t seed, uint64_t stream = 0) {
   std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
                     static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32),
@@ -15,7 +16,7 @@ inline std::mt19937_64 make_rng(uint64_t seed, uint64_t stream = 0) {
   return std::mt19937_64(seq);
 }
 
-// Uniform integer in [0, n), by rejection (no modulo bias).
+/// Uniform integer in [0, n), by rejection (no modulo bias).
 inline uint64_t uniform_below(std::mt19937_64& rng, uint64_t n) {
   const uint64_t limit = UINT64_MAX - UINT64_MAX % n;
   uint64_t v;
@@ -23,12 +24,12 @@ inline uint64_t uniform_below(std::mt19937_64& rng, uint64_t n) {
   return v % n;
 }
 
-// Uniform double in [0, 1) with 53 random bits.
+/// Uniform double in [0, 1) with 53 random bits.
 inline double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
 }
 
-// Fisher-Yates permutation of 0..n-1.
+/// Fisher-Yates permutation of 0..n-1.
 inline std::vector<int64_t> permutation(std::mt19937_64& rng, int64_t n) {
   std::vector<int64_t> p(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) p[i] = i;

@@ -1,7 +1,8 @@
 #pragma once
-// Robot dynamics x_dot = f(x, u) and, where it is known, environment dynamics
-// y_dot = g(x, y, u), as differentiable torch functions: the Stable-BC loss
-// differentiates them (through the policy) to build the error dynamics A.
+/// \file
+/// Robot dynamics x_dot = f(x, u) and, where it is known, environment dynamics
+/// y_dot = g(x, y, u), as differentiable torch functions: the Stable-BC loss
+/// differentiates them (through the policy) to build the error dynamics A.
 #include <torch/types.h>
 
 #include <memory>
@@ -14,26 +15,26 @@ class Dynamics {
   virtual ~Dynamics() = default;
 
   virtual std::string name() const = 0;
-  virtual int64_t nx() const = 0;  // robot state dimension
-  virtual int64_t nu() const = 0;  // action dimension
+  virtual int64_t nx() const = 0;  ///< robot state dimension
+  virtual int64_t nu() const = 0;  ///< action dimension
 
-  // x [B, nx], u [B, nu] -> x_dot [B, nx]; differentiable in both arguments.
+  /// x [B, nx], u [B, nu] -> x_dot [B, nx]; differentiable in both arguments.
   virtual torch::Tensor f(const torch::Tensor& x, const torch::Tensor& u) const = 0;
 
-  // Environment dimension for which g is known; 0 when g is not modelled.
+  /// Environment dimension for which g is known; 0 when g is not modelled.
   virtual int64_t ny_modelled() const { return 0; }
 
-  // x [B, nx], y [B, ny], u [B, nu] -> y_dot [B, ny]. Only valid when
-  // ny_modelled() > 0.
+  /// x [B, nx], y [B, ny], u [B, nu] -> y_dot [B, ny]. Only valid when
+  /// ny_modelled() > 0.
   virtual torch::Tensor g(const torch::Tensor& x, const torch::Tensor& y,
                           const torch::Tensor& u) const;
 };
 
-// Names accepted by make_dynamics, for help texts and error messages.
+/// Names accepted by make_dynamics, for help texts and error messages.
 std::string dynamics_names();
 
-// "single_integrator" (x_dot = u, dimension `dim`) or "quadrotor" (spec section 2).
-// Throws InputError for an unknown name.
+/// "single_integrator" (x_dot = u, dimension `dim`) or "quadrotor" (spec section 2).
+/// Throws InputError for an unknown name.
 std::unique_ptr<Dynamics> make_dynamics(const std::string& name, int64_t dim = 2);
 
 }  // namespace stablebc::dynamics

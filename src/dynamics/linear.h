@@ -1,13 +1,14 @@
 #pragma once
-// x_dot = A x + B u: a known linear system, used to check the model-based
-// error dynamics against their analytic closed loop.
-#include "src/dynamics/dynamics.h"
+/// \file
+/// x_dot = A x + B u: a known linear system, used to check the model-based
+/// error dynamics against their analytic closed loop.
+#include "stablebc/dynamics/dynamics.h"
 
 namespace stablebc::dynamics {
 
 class Linear final : public Dynamics {
  public:
-  // a [nx, nx], b [nx, nu].
+  /// a [nx, nx], b [nx, nu].
   Linear(torch::Tensor a, torch::Tensor b) : a_(std::move(a)), b_(std::move(b)) {}
   std::string name() const override { return "linear"; }
   int64_t nx() const override { return a_.size(0); }

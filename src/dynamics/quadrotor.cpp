@@ -1,4 +1,4 @@
-#include "src/dynamics/quadrotor.h"
+#include "stablebc/dynamics/quadrotor.h"
 
 #include <torch/torch.h>
 

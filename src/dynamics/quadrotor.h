@@ -1,11 +1,12 @@
 #pragma once
-// The quadrotor of spec section 2: x = (p, v), u = (thrust, roll, pitch),
-//   p_dot = v, v_x_dot = a_g tan(pitch), v_y_dot = -a_g tan(roll), v_z_dot = thrust - a_g.
-#include "src/dynamics/dynamics.h"
+/// \file
+/// The quadrotor of spec section 2: x = (p, v), u = (thrust, roll, pitch),
+///   p_dot = v, v_x_dot = a_g tan(pitch), v_y_dot = -a_g tan(roll), v_z_dot = thrust - a_g.
+#include "stablebc/dynamics/dynamics.h"
 
 namespace stablebc::dynamics {
 
-constexpr double kGravity = 9.81;  // a_g, m/s^2
+constexpr double kGravity = 9.81;  ///< a_g, m/s^2
 
 class Quadrotor final : public Dynamics {
  public:

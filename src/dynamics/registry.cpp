@@ -1,9 +1,9 @@
 #include <torch/torch.h>
 
-#include "src/common/error.h"
-#include "src/dynamics/dynamics.h"
-#include "src/dynamics/quadrotor.h"
-#include "src/dynamics/single_integrator.h"
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/dynamics/quadrotor.h"
+#include "stablebc/dynamics/single_integrator.h"
 
 namespace stablebc::dynamics {
 

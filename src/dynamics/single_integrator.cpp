@@ -1,4 +1,4 @@
-#include "src/dynamics/single_integrator.h"
+#include "stablebc/dynamics/single_integrator.h"
 
 #include <torch/torch.h>
 

@@ -1,6 +1,7 @@
 #pragma once
-// x_dot = u: the intersection car and the visual point mass (spec sections 1, 3).
-#include "src/dynamics/dynamics.h"
+/// \file
+/// x_dot = u: the intersection car and the visual point mass (spec sections 1, 3).
+#include "stablebc/dynamics/dynamics.h"
 
 namespace stablebc::dynamics {
 

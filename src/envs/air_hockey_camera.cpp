@@ -1,11 +1,11 @@
-#include "src/envs/air_hockey_camera.h"
+#include "stablebc/envs/air_hockey_camera.h"
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "src/common/error.h"
-#include "src/common/normal.h"
-#include "src/common/random.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/normal.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::envs {
 namespace {

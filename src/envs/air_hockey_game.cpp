@@ -1,8 +1,8 @@
-#include "src/envs/air_hockey_game.h"
+#include "stablebc/envs/air_hockey_game.h"
 
 #include <cmath>
 
-#include "src/common/random.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::envs {
 

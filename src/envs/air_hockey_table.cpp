@@ -1,4 +1,4 @@
-#include "src/envs/air_hockey_table.h"
+#include "stablebc/envs/air_hockey_table.h"
 
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 #include <vector>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::envs {
 

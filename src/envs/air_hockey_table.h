@@ -1,15 +1,16 @@
 #pragma once
-// The air-hockey table of spec section 4, simulated by MuJoCo: a table with
-// rims on three sides (the near end, behind the robot's paddle, is open), a
-// puck on planar slide joints with light damping (the air cushion: no contact
-// with the surface), and a velocity-controlled paddle. Coordinates are the
-// robot's: x0 (m) points from the robot to the far rim, x1 (m) across.
-//
-// Facts from the public Robot Air Hockey Challenge model: puck radius
-// 0.03165 m, mass 0.01 kg, joint damping 0.005, timestep 1 ms. The table is
-// smaller (the paper's game: hit against the far rim, the puck comes back).
-// Collision shapes are spheres centred in the plane of motion, which for
-// planar motion is exactly the contact of two discs / a disc and a wall.
+/// \file
+/// The air-hockey table of spec section 4, simulated by MuJoCo: a table with
+/// rims on three sides (the near end, behind the robot's paddle, is open), a
+/// puck on planar slide joints with light damping (the air cushion: no contact
+/// with the surface), and a velocity-controlled paddle. Coordinates are the
+/// robot's: x0 (m) points from the robot to the far rim, x1 (m) across.
+///
+/// Facts from the public Robot Air Hockey Challenge model: puck radius
+/// 0.03165 m, mass 0.01 kg, joint damping 0.005, timestep 1 ms. The table is
+/// smaller (the paper's game: hit against the far rim, the puck comes back).
+/// Collision shapes are spheres centred in the plane of motion, which for
+/// planar motion is exactly the contact of two discs / a disc and a wall.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -20,35 +21,35 @@ namespace stablebc::envs {
 using Vec2d = std::array<double, 2>;
 
 struct AirHockeyTableConfig {
-  double near_x = 0.35;       // the open near end: a puck past it is a miss
-  double far_x = 1.35;        // inner face of the far rim
-  double half_width = 0.25;   // inner faces of the side rims at x1 = +-half_width
+  double near_x = 0.35;       ///< the open near end: a puck past it is a miss
+  double far_x = 1.35;        ///< inner face of the far rim
+  double half_width = 0.25;   ///< inner faces of the side rims at x1 = +-half_width
   double puck_radius = 0.03165;
   double puck_mass = 0.01;
   double puck_damping = 0.005;
   double paddle_radius = 0.04;
-  // The paddle's workspace (its centre), near the robot.
+  /// The paddle's workspace (its centre), near the robot.
   double paddle_min_x = 0.42, paddle_max_x = 0.70;
   double paddle_max_abs_y = 0.21;
-  double timestep = 0.001;    // physics step (s)
-  double control_hz = 20.0;   // observation and control rate
-  // Rim and paddle contacts: MuJoCo solref (time constant, damping ratio) and
-  // solimp. Lightly damped so a bounce keeps most of the energy; stiffer
-  // (shorter time constants, lower damping) gains energy at a 1 ms step.
+  double timestep = 0.001;    ///< physics step (s)
+  double control_hz = 20.0;   ///< observation and control rate
+  /// Rim and paddle contacts: MuJoCo solref (time constant, damping ratio) and
+  /// solimp. Lightly damped so a bounce keeps most of the energy; stiffer
+  /// (shorter time constants, lower damping) gains energy at a 1 ms step.
   double contact_timeconst = 0.02, contact_dampratio = 0.05;
-  // The reference's command clipping: x doubled then [-1, 1], y [-0.25, 0.25] (m/s).
+  /// The reference's command clipping: x doubled then [-1, 1], y [-0.25, 0.25] (m/s).
   double command_x_scale = 2.0, command_x_limit = 1.0, command_y_limit = 0.25;
 
-  int substeps() const;  // physics steps per control period
+  int substeps() const;  ///< physics steps per control period
 };
 
-// Paddle velocity (m/s) that a command u produces: the reference's clipping.
+/// Paddle velocity (m/s) that a command u produces: the reference's clipping.
 Vec2d command_velocity(const AirHockeyTableConfig& c, const Vec2d& u);
 
-// What happened during one control period.
+/// What happened during one control period.
 struct TableEvents {
-  bool paddle_contact = false;    // the puck touched the paddle
-  bool far_rim_contact = false;   // the puck touched the far rim
+  bool paddle_contact = false;    ///< the puck touched the paddle
+  bool far_rim_contact = false;   ///< the puck touched the far rim
   bool side_rim_contact = false;
 };
 
@@ -60,22 +61,22 @@ class AirHockeyTable {
   AirHockeyTable& operator=(const AirHockeyTable&) = delete;
 
   const AirHockeyTableConfig& config() const { return c_; }
-  // The MJCF text the table is built from.
+  /// The MJCF text the table is built from.
   static std::string mjcf(const AirHockeyTableConfig& c);
 
-  // Places puck and paddle (paddle at rest, clamped into its workspace).
+  /// Places puck and paddle (paddle at rest, clamped into its workspace).
   void reset(const Vec2d& puck, const Vec2d& puck_velocity, const Vec2d& paddle);
-  // Moves the puck only (the proctor's push after a miss); the paddle stays.
+  /// Moves the puck only (the proctor's push after a miss); the paddle stays.
   void place_puck(const Vec2d& puck, const Vec2d& puck_velocity);
-  // One control period with command u (clipped by command_velocity); the
-  // paddle does not leave its workspace.
+  /// One control period with command u (clipped by command_velocity); the
+  /// paddle does not leave its workspace.
   TableEvents step(const Vec2d& u);
 
   Vec2d puck() const;
   Vec2d puck_velocity() const;
   Vec2d paddle() const;
   Vec2d paddle_velocity() const;
-  double time() const;  // simulated seconds since reset
+  double time() const;  ///< simulated seconds since reset
 
  private:
   struct Mj;

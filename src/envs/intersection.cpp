@@ -1,8 +1,8 @@
-#include "src/envs/intersection.h"
+#include "stablebc/envs/intersection.h"
 
-#include "src/common/error.h"
-#include "src/common/random.h"
-#include "src/experts/boltzmann_expert.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/random.h"
+#include "stablebc/experts/boltzmann_expert.h"
 
 namespace stablebc::envs {
 namespace {

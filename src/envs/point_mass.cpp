@@ -1,11 +1,11 @@
-#include "src/envs/point_mass.h"
+#include "stablebc/envs/point_mass.h"
 
 #include <opencv2/core.hpp>
 
 #include <algorithm>
 #include <cmath>
 
-#include "src/common/random.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::envs {
 

@@ -1,10 +1,10 @@
-#include "src/envs/quadrotor_room.h"
+#include "stablebc/envs/quadrotor_room.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "src/common/random.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::envs {
 

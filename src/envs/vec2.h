@@ -1,5 +1,6 @@
 #pragma once
-// A plain 2-D vector for the planar tasks (intersection, visual point mass).
+/// \file
+/// A plain 2-D vector for the planar tasks (intersection, visual point mass).
 #include <cmath>
 
 namespace stablebc::envs {
@@ -12,7 +13,7 @@ struct Vec2 {
   double norm() const { return std::hypot(x, y); }
 };
 
-// `v` rescaled to norm `bound` when it is longer (the tasks' action limit).
+/// `v` rescaled to norm `bound` when it is longer (the tasks' action limit).
 inline Vec2 clip_norm(Vec2 v, double bound = 1.0) {
   const double n = v.norm();
   return n > bound ? v * (bound / n) : v;

@@ -1,4 +1,4 @@
-#include "src/experiments/reproduce.h"
+#include "stablebc/experiments/reproduce.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -17,11 +17,11 @@
 #include <sstream>
 #include <thread>
 
-#include "datasets/csv_format.h"
-#include "src/common/atomic_file.h"
-#include "src/common/duration.h"
-#include "src/common/error.h"
-#include "src/experiments/summary_report.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/duration.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/summary_report.h"
 
 namespace stablebc::experiments {
 namespace fs = std::filesystem;

@@ -1,48 +1,50 @@
 #pragma once
-// The experiment runner: collects, trains and evaluates every (algorithm,
-// demonstrations, repetition) of a task, in parallel single-threaded jobs, with
-// one JSON record per finished run so an interrupted reproduction resumes
-// where it stopped; then writes the summary table and figures.
-//
-// Output folder layout:
-//   experiment.json                 the task this folder belongs to
-//   data/demos<D>_rep<R>.csv        demonstrations, shared by all algorithms
-//   data/expert_rep<R>.csv          instead, for tasks with nested demonstrations: the
-//                                   largest count, every run takes its first D episodes
-//   data/<alg>_rounds<..>_rep<R>.csv  data an algorithm collects itself (DART), same use
-//   data/demos<D>_rep<R>_prepared/  task work shared by the repetition (visual autoencoder)
-//   runs/<alg>/demos<D>_rep<R>/     policy.pt, checkpoint.pt, config.json, loss_curve.csv
-//   runs/<alg>/demos<D>_rep<R>.json the run record (experiments/run_record.h)
-//   summary.csv, summary.md, figures/<metric>_vs_demos.png
+/// \file
+/// The experiment runner: collects, trains and evaluates every (algorithm,
+/// demonstrations, repetition) of a task, in parallel single-threaded jobs, with
+/// one JSON record per finished run so an interrupted reproduction resumes
+/// where it stopped; then writes the summary table and figures.
+///
+/// Output folder layout:
+///
+///       experiment.json                 the task this folder belongs to
+///       data/demos<D>_rep<R>.csv        demonstrations, shared by all algorithms
+///       data/expert_rep<R>.csv          instead, for tasks with nested demonstrations: the
+///                                       largest count, every run takes its first D episodes
+///       data/<alg>_rounds<..>_rep<R>.csv  data an algorithm collects itself (DART), same use
+///       data/demos<D>_rep<R>_prepared/  task work shared by the repetition (visual autoencoder)
+///       runs/<alg>/demos<D>_rep<R>/     policy.pt, checkpoint.pt, config.json, loss_curve.csv
+///       runs/<alg>/demos<D>_rep<R>.json the run record (experiments/run_record.h)
+///       summary.csv, summary.md, figures/<metric>_vs_demos.png
 #include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
-#include "src/experiments/run_record.h"
-#include "src/tasks/task.h"
+#include "stablebc/experiments/run_record.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::experiments {
 
 struct ReproduceOptions {
-  std::vector<int64_t> demos = {2, 5, 10, 20};  // demonstrations per run
-  int64_t reps = 10;                             // repetitions of the whole pipeline
-  std::vector<std::string> algorithms;           // empty: all of the task's
-  int jobs = 0;                                  // parallel runs; 0: number of cores
+  std::vector<int64_t> demos = {2, 5, 10, 20};  ///< demonstrations per run
+  int64_t reps = 10;                             ///< repetitions of the whole pipeline
+  std::vector<std::string> algorithms;           ///< empty: all of the task's
+  int jobs = 0;                                  ///< parallel runs; 0: number of cores
   std::string out_dir = "results/intersection";
-  int64_t rollouts = 0;                          // evaluation rollouts per test; 0: the task's default
-  uint64_t seed = 0;                             // base seed of every run's seeds
-  int64_t epochs = 0;                            // 0: the task's default
-  std::string paper_curve;                       // CSV (method,test_case,demos,cost) to draw dashed
+  int64_t rollouts = 0;                          ///< evaluation rollouts per test; 0: the task's default
+  uint64_t seed = 0;                             ///< base seed of every run's seeds
+  int64_t epochs = 0;                            ///< 0: the task's default
+  std::string paper_curve;                       ///< CSV (method,test_case,demos,cost) to draw dashed
 };
 
-// Seeds of one run. Algorithms share data, initial weights and test starts
-// within a repetition, so their differences are paired.
+/// Seeds of one run. Algorithms share data, initial weights and test starts
+/// within a repetition, so their differences are paired.
 uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep);
 uint64_t train_seed(uint64_t base, int64_t rep);
 uint64_t eval_seed(uint64_t base, int64_t rep);
 
-// Runs what is missing, then writes the summary. Returns every record.
+/// Runs what is missing, then writes the summary. Returns every record.
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& options,
                                  std::ostream& log);
 

@@ -1,12 +1,12 @@
-#include "src/experiments/run_record.h"
+#include "stablebc/experiments/run_record.h"
 
 #include <fmt/format.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::experiments {
 

@@ -1,7 +1,8 @@
 #pragma once
-// One finished run of an experiment (algorithm, demonstrations, repetition):
-// its seeds, configuration, timings and metrics per test condition, stored as
-// one JSON file written atomically. A run whose record exists is never repeated.
+/// \file
+/// One finished run of an experiment (algorithm, demonstrations, repetition):
+/// its seeds, configuration, timings and metrics per test condition, stored as
+/// one JSON file written atomically. A run whose record exists is never repeated.
 #include <cstdint>
 #include <map>
 #include <string>
@@ -13,7 +14,7 @@ struct RunKey {
   std::string algorithm;
   int64_t demos = 0;
   int64_t rep = 0;
-  std::string id() const;  // e.g. "stable_bc/demos5_rep3"
+  std::string id() const;  ///< e.g. "stable_bc/demos5_rep3"
 };
 
 struct TestMetrics {
@@ -26,17 +27,17 @@ struct RunRecord {
   std::string task;
   RunKey key;
   uint64_t data_seed = 0, train_seed = 0, eval_seed = 0;
-  std::string config_json;            // the resolved training configuration
+  std::string config_json;            ///< the resolved training configuration
   double collect_seconds = 0, train_seconds = 0, eval_seconds = 0;
   int64_t train_rows = 0;
   double final_loss = 0;
-  std::map<int, TestMetrics> tests;   // test case -> metrics
+  std::map<int, TestMetrics> tests;   ///< test case -> metrics
 };
 
 void save_record(const RunRecord& record, const std::string& path);
 
-// Throws InputError naming the file for unreadable JSON, missing fields, or a
-// record of another task or run than `expected` says.
+/// Throws InputError naming the file for unreadable JSON, missing fields, or a
+/// record of another task or run than `expected` says.
 RunRecord load_record(const std::string& path, const std::string& task, const RunKey& expected);
 
 }  // namespace stablebc::experiments

@@ -1,4 +1,4 @@
-#include "src/experiments/summary_report.h"
+#include "stablebc/experiments/summary_report.h"
 
 #include <fmt/format.h>
 
@@ -9,9 +9,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "src/plot/gnuplot.h"
-#include "src/stats/rm_anova.h"
-#include "src/stats/summary.h"
+#include "stablebc/plot/gnuplot.h"
+#include "stablebc/stats/rm_anova.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::experiments {
 namespace {

@@ -1,13 +1,14 @@
 #pragma once
-// Tables and figures of an experiment from its run records: summary.csv
-// (alg,demos,test_case,mean,sem,n), summary.md (mean +- SEM, paired t-tests
-// against BC and, for tasks with subjects, the repeated-measures ANOVA), and
-// a PNG of each test's metric against the data amount.
+/// \file
+/// Tables and figures of an experiment from its run records: summary.csv
+/// (alg,demos,test_case,mean,sem,n), summary.md (mean +- SEM, paired t-tests
+/// against BC and, for tasks with subjects, the repeated-measures ANOVA), and
+/// a PNG of each test's metric against the data amount.
 #include <string>
 #include <vector>
 
-#include "src/experiments/run_record.h"
-#include "src/tasks/task.h"
+#include "stablebc/experiments/run_record.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::experiments {
 
@@ -19,15 +20,15 @@ struct SummaryRow {
   int64_t n = 0;
 };
 
-// Mean over repetitions of each run's mean score, with the SEM across repetitions.
+/// Mean over repetitions of each run's mean score, with the SEM across repetitions.
 std::vector<SummaryRow> summarize(const std::vector<RunRecord>& records);
 
 std::string summary_csv(const std::vector<SummaryRow>& rows);
 std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                              const std::vector<RunRecord>& records);
 
-// Draws the figure; `paper_curve` (may be empty) is a CSV method,test_case,demos,cost
-// whose stable_bc rows are drawn as a dashed reference line.
+/// Draws the figure; `paper_curve` (may be empty) is a CSV method,test_case,demos,cost
+/// whose stable_bc rows are drawn as a dashed reference line.
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                   const std::string& paper_curve, const std::string& png_path);
 

@@ -1,10 +1,10 @@
-#include "src/experts/air_hockey_player.h"
+#include "stablebc/experts/air_hockey_player.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "src/common/normal.h"
-#include "src/common/random.h"
+#include "stablebc/common/normal.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::experts {
 namespace {

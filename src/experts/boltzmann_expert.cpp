@@ -1,10 +1,10 @@
-#include "src/experts/boltzmann_expert.h"
+#include "stablebc/experts/boltzmann_expert.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "src/common/random.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::experts {
 

@@ -1,4 +1,4 @@
-#include "src/experts/mppi.h"
+#include "stablebc/experts/mppi.h"
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -1,4 +1,4 @@
-#include "src/loss/closed_loop_jacobian.h"
+#include "stablebc/loss/closed_loop_jacobian.h"
 
 #include <torch/torch.h>
 

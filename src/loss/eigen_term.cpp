@@ -1,4 +1,4 @@
-#include "src/loss/eigen_term.h"
+#include "stablebc/loss/eigen_term.h"
 
 #include <torch/torch.h>
 

@@ -1,8 +1,8 @@
-#include "src/loss/stable_bc_loss.h"
+#include "stablebc/loss/stable_bc_loss.h"
 
 #include <torch/torch.h>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::loss {
 

@@ -1,24 +1,25 @@
 #pragma once
-// The behavior-cloning loss and both forms of the Stable-BC loss:
-//   model-free (paper Eq. 11): MSE + lambda_a2 ||A2||_F + lambda_eig sum ReLU(Re eig(A1)),
-//     A1 = df/dx + df/du dpi/dx, A2 = df/du dpi/dy;
-//   model-based (paper Eq. 7): MSE + lambda_eig sum ReLU(Re eig(A)),
-//     A = d [f; g](x, y, pi(x, y)) / d(x, y)   (or d f(x, pi(x)) / dx without y).
-// The MSE is the mean over batch and action dimensions; ||A2||_F is averaged
-// over the batch; the eigenvalue term is summed (the reference) or averaged.
+/// \file
+/// The behavior-cloning loss and both forms of the Stable-BC loss:
+///   model-free (paper Eq. 11): MSE + lambda_a2 ||A2||_F + lambda_eig sum ReLU(Re eig(A1)),
+///     A1 = df/dx + df/du dpi/dx, A2 = df/du dpi/dy;
+///   model-based (paper Eq. 7): MSE + lambda_eig sum ReLU(Re eig(A)),
+///     A = d [f; g](x, y, pi(x, y)) / d(x, y)   (or d f(x, pi(x)) / dx without y).
+/// The MSE is the mean over batch and action dimensions; ||A2||_F is averaged
+/// over the batch; the eigenvalue term is summed (the reference) or averaged.
 #include <torch/types.h>
 
 #include <string>
 
-#include "src/dynamics/dynamics.h"
-#include "src/loss/closed_loop_jacobian.h"
-#include "src/loss/eigen_term.h"
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/loss/closed_loop_jacobian.h"
+#include "stablebc/loss/eigen_term.h"
 
 namespace stablebc::loss {
 
 enum class LossForm { kBC, kModelFree, kModelBased };
 
-// "bc", "stable_bc" (model-free), "stable_bc_model_based"; InputError otherwise.
+/// "bc", "stable_bc" (model-free), "stable_bc_model_based"; InputError otherwise.
 LossForm parse_loss_form(const std::string& name);
 std::string to_string(LossForm form);
 Reduction parse_reduction(const std::string& name);
@@ -26,21 +27,21 @@ std::string to_string(Reduction reduction);
 
 struct StableBcLossOptions {
   LossForm form = LossForm::kBC;
-  double lambda_a2 = 0.1;    // model-free weight of ||A2||_F (the reference's lambda1)
-  double lambda_eig = 10.0;  // weight of the eigenvalue term (lambda2; model-based: lambda)
-  EigenTermOptions eigen;    // batch reduction and defect guard of the eigenvalue term
-  bool with_stability = true;  // false: MSE (+ A2) only, used when a step's term is dropped
+  double lambda_a2 = 0.1;    ///< model-free weight of ||A2||_F (the reference's lambda1)
+  double lambda_eig = 10.0;  ///< weight of the eigenvalue term (lambda2; model-based: lambda)
+  EigenTermOptions eigen;    ///< batch reduction and defect guard of the eigenvalue term
+  bool with_stability = true;  ///< false: MSE (+ A2) only, used when a step's term is dropped
 };
 
 struct LossTerms {
-  torch::Tensor total;  // scalar, differentiable with respect to the policy weights
-  torch::Tensor mse;    // scalar
-  torch::Tensor eig;    // scalar, weighted (0 for BC)
-  torch::Tensor a2;     // scalar, weighted (0 for BC and model-based)
-  EigenTerm eigen;      // counts and the backward NaN guard of the eigenvalue term
+  torch::Tensor total;  ///< scalar, differentiable with respect to the policy weights
+  torch::Tensor mse;    ///< scalar
+  torch::Tensor eig;    ///< scalar, weighted (0 for BC)
+  torch::Tensor a2;     ///< scalar, weighted (0 for BC and model-based)
+  EigenTerm eigen;      ///< counts and the backward NaN guard of the eigenvalue term
 };
 
-// state [B, nx + ny], target [B, nu]. `dyn` is needed for the Stable-BC forms.
+/// state [B, nx + ny], target [B, nu]. `dyn` is needed for the Stable-BC forms.
 LossTerms stable_bc_loss(const PolicyFn& policy, const dynamics::Dynamics* dyn,
                          const torch::Tensor& state, const torch::Tensor& target, int64_t nx,
                          const StableBcLossOptions& options);

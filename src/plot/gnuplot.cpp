@@ -1,4 +1,4 @@
-#include "src/plot/gnuplot.h"
+#include "stablebc/plot/gnuplot.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::plot {
 

@@ -1,4 +1,4 @@
-#include "src/stats/rm_anova.h"
+#include "stablebc/stats/rm_anova.h"
 
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>

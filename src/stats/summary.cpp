@@ -1,4 +1,4 @@
-#include "src/stats/summary.h"
+#include "stablebc/stats/summary.h"
 
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>

@@ -1,4 +1,4 @@
-#include "src/tasks/air_hockey_task.h"
+#include "stablebc/tasks/air_hockey_task.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -12,10 +12,10 @@
 #include <opencv2/videoio.hpp>
 #include <ostream>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
-#include "src/common/random.h"
-#include "src/stats/summary.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/random.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
 namespace {

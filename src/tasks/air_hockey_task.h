@@ -1,21 +1,22 @@
 #pragma once
-// Air hockey (spec section 4), simulated: the MuJoCo table seen through the
-// overhead camera and the OpenCV puck tracker (envs/air_hockey_game.h), ten
-// scripted players as the demonstrators (experts/air_hockey_player.h).
-// x = paddle position (m), y = the tracked puck pixel now and one frame ago,
-// u = the commanded paddle velocity. Policies are trained on 15, 60 or 120 s
-// of one player's recording, or on 1200 s drawn from all ten; each is tested
-// in rollouts from the wider test launches and scored by consecutive hits
-// (test case 1) and direction changes per hit (test case 2); test case 3
-// counts hits from the demonstrations' own launches (no covariate shift at
-// the start), to show what the shift costs.
+/// \file
+/// Air hockey (spec section 4), simulated: the MuJoCo table seen through the
+/// overhead camera and the OpenCV puck tracker (envs/air_hockey_game.h), ten
+/// scripted players as the demonstrators (experts/air_hockey_player.h).
+/// x = paddle position (m), y = the tracked puck pixel now and one frame ago,
+/// u = the commanded paddle velocity. Policies are trained on 15, 60 or 120 s
+/// of one player's recording, or on 1200 s drawn from all ten; each is tested
+/// in rollouts from the wider test launches and scored by consecutive hits
+/// (test case 1) and direction changes per hit (test case 2); test case 3
+/// counts hits from the demonstrations' own launches (no covariate shift at
+/// the start), to show what the shift costs.
 #include <functional>
 #include <string>
 #include <vector>
 
-#include "src/envs/air_hockey_game.h"
-#include "src/experts/air_hockey_player.h"
-#include "src/tasks/task.h"
+#include "stablebc/envs/air_hockey_game.h"
+#include "stablebc/experts/air_hockey_player.h"
+#include "stablebc/tasks/task.h"
 
 namespace cv {
 class VideoWriter;
@@ -25,17 +26,17 @@ namespace stablebc::tasks {
 
 struct AirHockeyTaskConfig {
   envs::AirHockeyGameConfig game;
-  int64_t recording_seconds = 150;   // each player's recording (~3000 rows at 20 Hz)
-  int64_t combined_seconds = 1200;   // the amount that draws from all players together
-  double direction_change_deg = 10;  // an angle above this between consecutive commands
+  int64_t recording_seconds = 150;   ///< each player's recording (~3000 rows at 20 Hz)
+  int64_t combined_seconds = 1200;   ///< the amount that draws from all players together
+  double direction_change_deg = 10;  ///< an angle above this between consecutive commands
 };
 
-// What one rollout of a policy did.
+/// What one rollout of a policy did.
 struct AirHockeyRollout {
   int hits = 0;
   int64_t direction_changes = 0;
   int64_t frames = 0;
-  double direction_changes_per_hit() const;  // changes / max(hits, 1)
+  double direction_changes_per_hit() const;  ///< changes / max(hits, 1)
 };
 
 class AirHockeyTask final : public Task {
@@ -47,8 +48,8 @@ class AirHockeyTask final : public Task {
   int64_t nx() const override { return 2; }
   int64_t ny() const override { return 4; }
   int64_t nu() const override { return 2; }
-  // stable_bc_no_a2: the eigenvalue term alone (lambda1 = 0), to see which
-  // term of model-free Stable-BC does what in this game.
+  /// stable_bc_no_a2: the eigenvalue term alone (lambda1 = 0), to see which
+  /// term of model-free Stable-BC does what in this game.
   std::vector<std::string> algorithms() const override { return {"bc", "stable_bc", "stable_bc_no_a2"}; }
   std::vector<std::string> default_algorithms() const override { return {"bc", "stable_bc"}; }
   std::vector<int64_t> default_demos() const override { return {15, 60, 120, c_.combined_seconds}; }
@@ -62,7 +63,7 @@ class AirHockeyTask final : public Task {
   int64_t default_rollouts() const override { return 10; }
   bool has_camera() const override { return true; }
 
-  // `demos` seconds of player 1's play (collect_player for the others).
+  /// `demos` seconds of player 1's play (collect_player for the others).
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_config(const std::string& algorithm) const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
@@ -71,27 +72,27 @@ class AirHockeyTask final : public Task {
   int64_t subjects() const override { return static_cast<int64_t>(players_.size()); }
   std::vector<int64_t> subjects_for(int64_t amount, int64_t rep) const override;
   datasets::Dataset collect_subject(int64_t subject, uint64_t seed, std::ostream* log) const override;
-  // amount seconds of rows (amount x 20), drawn without replacement.
+  /// amount seconds of rows (amount x 20), drawn without replacement.
   datasets::Dataset take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
                                 const std::string& source) const override;
 
-  // `seconds` of player `player`'s (0-based) rallies at 20 Hz, one episode
-  // per rally; progress and the player's hit statistics to `log`.
+  /// `seconds` of player `player`'s (0-based) rallies at 20 Hz, one episode
+  /// per rally; progress and the player's hit statistics to `log`.
   datasets::Dataset collect_player(int64_t player, int64_t seconds, uint64_t seed, std::ostream* log) const;
-  // What chooses the command each frame: a policy or a player.
+  /// What chooses the command each frame: a policy or a player.
   using Controller = std::function<envs::Vec2d(const envs::AirHockeyGame&)>;
-  // One rollout of `controller` from a launch in `launches` drawn with `seed`;
-  // frames go to `video` and the tracked puck and paddle pixels to the paths
-  // when not null.
+  /// One rollout of `controller` from a launch in `launches` drawn with `seed`;
+  /// frames go to `video` and the tracked puck and paddle pixels to the paths
+  /// when not null.
   AirHockeyRollout rollout(const Controller& controller, const envs::LaunchRange& launches, uint64_t seed,
                            cv::VideoWriter* video = nullptr, std::vector<cv::Point2d>* puck_path = nullptr,
                            std::vector<cv::Point2d>* paddle_path = nullptr) const;
-  // The player (0-based) in the policies' test protocol: how well the
-  // demonstrator itself does, for comparison.
+  /// The player (0-based) in the policies' test protocol: how well the
+  /// demonstrator itself does, for comparison.
   EvalResult evaluate_player(int64_t player, const EvalOptions& options) const;
 
  private:
-  // Rollouts k = 0..rollouts-1 with make(k)'s controller, scored for o.test_case.
+  /// Rollouts k = 0..rollouts-1 with make(k)'s controller, scored for o.test_case.
   EvalResult evaluate_with(const std::function<Controller(int64_t)>& make, const EvalOptions& o) const;
 
   AirHockeyTaskConfig c_;

@@ -1,11 +1,11 @@
-#include "src/tasks/intersection_task.h"
+#include "stablebc/tasks/intersection_task.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
 
-#include "src/common/random.h"
-#include "src/plot/gnuplot.h"
-#include "src/stats/summary.h"
+#include "stablebc/common/random.h"
+#include "stablebc/plot/gnuplot.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
 namespace {

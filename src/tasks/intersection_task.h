@@ -1,10 +1,11 @@
 #pragma once
-// The intersection task of the paper (spec section 1) for the command line
-// and the experiment runner: algorithms bc, stable_bc, ccil, ccil_stable_bc.
-#include "src/augment/ccil.h"
-#include "src/augment/ccil_learned.h"
-#include "src/envs/intersection.h"
-#include "src/tasks/task.h"
+/// \file
+/// The intersection task of the paper (spec section 1) for the command line
+/// and the experiment runner: algorithms bc, stable_bc, ccil, ccil_stable_bc.
+#include "stablebc/augment/ccil.h"
+#include "stablebc/augment/ccil_learned.h"
+#include "stablebc/envs/intersection.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::tasks {
 
@@ -17,8 +18,8 @@ class IntersectionTask final : public Task {
   int64_t nx() const override { return 2; }
   int64_t ny() const override { return 2; }
   int64_t nu() const override { return 2; }
-  // ccil*: the reference's augmentation with the known car dynamics;
-  // ccil_learned*: CCIL with a learned dynamics model (src/augment/ccil_learned.h).
+  /// ccil*: the reference's augmentation with the known car dynamics;
+  /// ccil_learned*: CCIL with a learned dynamics model (src/augment/ccil_learned.h).
   std::vector<std::string> algorithms() const override {
     return {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc"};
   }

@@ -11,8 +11,8 @@
 #include <algorithm>
 #include <ostream>
 
-#include "src/common/error.h"
-#include "src/tasks/quadrotor_task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/tasks/quadrotor_task.h"
 
 namespace stablebc::tasks {
 namespace {

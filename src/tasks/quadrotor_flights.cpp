@@ -1,4 +1,4 @@
-#include "src/tasks/quadrotor_flights.h"
+#include "stablebc/tasks/quadrotor_flights.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -6,9 +6,9 @@
 #include <chrono>
 #include <ostream>
 
-#include "src/common/error.h"
-#include "src/common/normal.h"
-#include "src/common/random.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/normal.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::tasks {
 namespace {

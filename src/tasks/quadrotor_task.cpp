@@ -1,4 +1,4 @@
-#include "src/tasks/quadrotor_task.h"
+#include "stablebc/tasks/quadrotor_task.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -6,11 +6,11 @@
 #include <cmath>
 #include <ostream>
 
-#include "src/common/error.h"
-#include "src/common/normal.h"
-#include "src/common/random.h"
-#include "src/plot/gnuplot.h"
-#include "src/stats/summary.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/normal.h"
+#include "stablebc/common/random.h"
+#include "stablebc/plot/gnuplot.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
 namespace {

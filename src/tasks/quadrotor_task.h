@@ -1,13 +1,14 @@
 #pragma once
-// The quadrotor task of the paper (spec section 2): an MPPI expert flies from
-// the left wall through seven spherical obstacles to the goal. Algorithms: bc,
-// stable_bc (model-based: A = d f(x, pi(x)) / dx, 6x6) and dart (expert data
-// with noise injected into the executed action, src/tasks/quadrotor_dart.cpp).
-// Test: Gaussian action noise; metric: success rate.
+/// \file
+/// The quadrotor task of the paper (spec section 2): an MPPI expert flies from
+/// the left wall through seven spherical obstacles to the goal. Algorithms: bc,
+/// stable_bc (model-based: A = d f(x, pi(x)) / dx, 6x6) and dart (expert data
+/// with noise injected into the executed action, src/tasks/quadrotor_dart.cpp).
+/// Test: Gaussian action noise; metric: success rate.
 #include <vector>
 
-#include "src/tasks/quadrotor_flights.h"
-#include "src/tasks/task.h"
+#include "stablebc/tasks/quadrotor_flights.h"
+#include "stablebc/tasks/task.h"
 
 namespace stablebc::tasks {
 
@@ -27,8 +28,8 @@ class QuadrotorTask final : public Task {
   std::string metric_name() const override { return "success rate"; }
   bool lower_is_better() const override { return false; }
 
-  // Only successful expert flights are kept; demonstration d is flown from
-  // stream d (retrying new starts after a failure), so the data is nested.
+  /// Only successful expert flights are kept; demonstration d is flown from
+  /// stream d (retrying new starts after a failure), so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_config(const std::string& algorithm) const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
@@ -39,8 +40,8 @@ class QuadrotorTask final : public Task {
                                 uint64_t seed, const std::string& work_dir, int64_t learner_epochs,
                                 std::ostream* log) const override;
 
-  // DART's rounds for `demos` demonstrations: the paper's demo counts below
-  // it, then demos itself.
+  /// DART's rounds for `demos` demonstrations: the paper's demo counts below
+  /// it, then demos itself.
   std::vector<int64_t> collection_rounds(const std::string& algorithm, int64_t demos) const override;
 
  private:

@@ -1,12 +1,12 @@
-#include "src/tasks/task.h"
+#include "stablebc/tasks/task.h"
 
 #include <algorithm>
 
-#include "src/common/error.h"
-#include "src/tasks/air_hockey_task.h"
-#include "src/tasks/intersection_task.h"
-#include "src/tasks/quadrotor_task.h"
-#include "src/tasks/visual_task.h"
+#include "stablebc/common/error.h"
+#include "stablebc/tasks/air_hockey_task.h"
+#include "stablebc/tasks/intersection_task.h"
+#include "stablebc/tasks/quadrotor_task.h"
+#include "stablebc/tasks/visual_task.h"
 
 namespace stablebc::tasks {
 

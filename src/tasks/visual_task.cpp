@@ -1,4 +1,4 @@
-#include "src/tasks/visual_task.h"
+#include "stablebc/tasks/visual_task.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -11,12 +11,12 @@
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 
-#include "models/autoencoder.h"
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
-#include "src/common/random.h"
-#include "src/plot/gnuplot.h"
-#include "src/stats/summary.h"
+#include "stablebc/models/autoencoder.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/common/random.h"
+#include "stablebc/plot/gnuplot.h"
+#include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
 namespace {

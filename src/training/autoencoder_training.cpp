@@ -1,4 +1,4 @@
-#include "src/training/autoencoder_training.h"
+#include "stablebc/training/autoencoder_training.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -6,9 +6,9 @@
 #include <chrono>
 #include <ostream>
 
-#include "datasets/batching.h"
-#include "src/common/duration.h"
-#include "src/common/error.h"
+#include "stablebc/datasets/batching.h"
+#include "stablebc/common/duration.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::training {
 

@@ -1,11 +1,11 @@
-#include "src/training/checkpoint.h"
+#include "stablebc/training/checkpoint.h"
 
 #include <torch/torch.h>
 
 #include <filesystem>
 
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::training {
 namespace {

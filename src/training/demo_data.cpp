@@ -1,11 +1,11 @@
-#include "src/training/demo_data.h"
+#include "stablebc/training/demo_data.h"
 
 #include <torch/torch.h>
 
 #include <cmath>
 
-#include "src/common/normal.h"
-#include "src/common/random.h"
+#include "stablebc/common/normal.h"
+#include "stablebc/common/random.h"
 
 namespace stablebc::training {
 

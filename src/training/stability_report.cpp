@@ -1,4 +1,4 @@
-#include "src/training/stability_report.h"
+#include "stablebc/training/stability_report.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>

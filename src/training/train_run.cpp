@@ -1,4 +1,4 @@
-#include "src/training/train_run.h"
+#include "stablebc/training/train_run.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
-#include "datasets/batching.h"
-#include "models/torchscript_export.h"
-#include "src/common/atomic_file.h"
-#include "src/common/error.h"
-#include "src/dynamics/dynamics.h"
+#include "stablebc/datasets/batching.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/dynamics.h"
 
 namespace stablebc::training {
 

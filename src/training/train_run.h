@@ -1,61 +1,62 @@
 #pragma once
-// One training run from a dataset to deployable files: build the policy, split
-// the data, train, export. Shared by `stablebc train`, the demo and the
-// experiment runners. Writes into out_dir:
-//   policy.pt        TorchScript policy (models/torchscript_export.h)
-//   checkpoint.pt    trainer checkpoint (resume with `resume = true`)
-//   config.json      the resolved configuration
-//   loss_curve.csv   one row per epoch (training/trainer.h)
+/// \file
+/// One training run from a dataset to deployable files: build the policy, split
+/// the data, train, export. Shared by `stablebc train`, the demo and the
+/// experiment runners. Writes into out_dir:
+///   policy.pt        TorchScript policy (models/torchscript_export.h)
+///   checkpoint.pt    trainer checkpoint (resume with `resume = true`)
+///   config.json      the resolved configuration
+///   loss_curve.csv   one row per epoch (training/trainer.h)
 #include <iosfwd>
 #include <string>
 #include <vector>
 
-#include "datasets/dataset.h"
-#include "models/policy.h"
-#include "src/training/trainer.h"
+#include "stablebc/datasets/dataset.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/training/trainer.h"
 
 namespace stablebc::training {
 
-enum class InputNormalization { kNone, kData };  // kData: per-column mean/std of the training rows
+enum class InputNormalization { kNone, kData };  ///< kData: per-column mean/std of the training rows
 InputNormalization parse_normalization(const std::string& name);
 std::string to_string(InputNormalization n);
 
 struct TrainRunConfig {
-  std::string task = "generic";             // recorded in the exported policy
-  std::string algorithm = "bc";             // bc | stable_bc: the loss
-  std::string algorithm_label;              // recorded name (e.g. ccil); empty: algorithm
-  bool model_based = false;                 // Stable-BC form (paper Eq. 7 instead of Eq. 11)
+  std::string task = "generic";             ///< recorded in the exported policy
+  std::string algorithm = "bc";             ///< bc | stable_bc: the loss
+  std::string algorithm_label;              ///< recorded name (e.g. ccil); empty: algorithm
+  bool model_based = false;                 ///< Stable-BC form (paper Eq. 7 instead of Eq. 11)
   std::string dynamics = "single_integrator";
-  std::vector<int64_t> hidden = {64, 64};   // hidden layer widths
+  std::vector<int64_t> hidden = {64, 64};   ///< hidden layer widths
   models::Activation activation = models::Activation::kReLU;
   InputNormalization normalization = InputNormalization::kData;
-  std::vector<double> input_mean, input_std;      // fixed normalisation (overrides kData)
-  std::vector<double> output_scale, output_offset;  // output map; empty = identity
-  double val_fraction = 0.0;                // episodes held out for validation
-  // A frozen autoencoder (models/autoencoder.h): the policy is trained on
-  // (x, E(y)) and exported with the encoder inside, so it takes (x, y).
+  std::vector<double> input_mean, input_std;      ///< fixed normalisation (overrides kData)
+  std::vector<double> output_scale, output_offset;  ///< output map; empty = identity
+  double val_fraction = 0.0;                ///< episodes held out for validation
+  /// A frozen autoencoder (models/autoencoder.h): the policy is trained on
+  /// (x, E(y)) and exported with the encoder inside, so it takes (x, y).
   std::string encoder_path;
-  uint64_t seed = 0;                        // weights, split and shuffling
-  TrainerOptions trainer;                   // optimiser, epochs, lambdas, logging
+  uint64_t seed = 0;                        ///< weights, split and shuffling
+  TrainerOptions trainer;                   ///< optimiser, epochs, lambdas, logging
   std::string out_dir = "results/train";
-  bool resume = false;                      // continue from out_dir/checkpoint.pt
+  bool resume = false;                      ///< continue from out_dir/checkpoint.pt
 };
 
 struct TrainRunResult {
   std::vector<EpochRecord> history;
   models::Policy policy{nullptr};
   std::string policy_path;
-  std::string config_json;  // what was written to config.json
+  std::string config_json;  ///< what was written to config.json
 };
 
-// Applies the algorithm name to trainer.loss (form) and checks the config;
-// throws InputError for an unknown algorithm or an impossible combination.
+/// Applies the algorithm name to trainer.loss (form) and checks the config;
+/// throws InputError for an unknown algorithm or an impossible combination.
 void resolve_algorithm(TrainRunConfig& config);
 
 TrainRunResult run_training(TrainRunConfig config, const datasets::Dataset& data,
                             std::ostream* log);
 
-// The resolved configuration as JSON text.
+/// The resolved configuration as JSON text.
 std::string config_json(const TrainRunConfig& config, int64_t batch_size, int64_t n_train,
                         int64_t n_val);
 

@@ -1,4 +1,4 @@
-#include "src/training/trainer.h"
+#include "stablebc/training/trainer.h"
 
 #include <fmt/format.h>
 #include <torch/torch.h>
@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <ostream>
 
-#include "datasets/batching.h"
-#include "src/common/duration.h"
-#include "src/training/checkpoint.h"
+#include "stablebc/datasets/batching.h"
+#include "stablebc/common/duration.h"
+#include "stablebc/training/checkpoint.h"
 
 namespace stablebc::training {
 namespace {

@@ -1,9 +1,9 @@
-#include "src/vision/puck_tracker.h"
+#include "stablebc/vision/puck_tracker.h"
 
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "src/common/error.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::vision {
 

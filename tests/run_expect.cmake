@@ -1,0 +1,21 @@
+# Runs a program and passes only if it exits 0 and its output matches EXPECT
+# (ctest's PASS_REGULAR_EXPRESSION alone would ignore the exit code).
+#   cmake -DEXPECT=<regex> -P run_expect.cmake -- <program> <args>...
+set(argv "")
+set(after_dashes FALSE)
+math(EXPR last "${CMAKE_ARGC} - 1")
+foreach(i RANGE ${last})
+  if(after_dashes)
+    list(APPEND argv "${CMAKE_ARGV${i}}")
+  elseif("${CMAKE_ARGV${i}}" STREQUAL "--")
+    set(after_dashes TRUE)
+  endif()
+endforeach()
+execute_process(COMMAND ${argv} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "exit code ${rc}: ${argv}")
+endif()
+if(NOT out MATCHES "${EXPECT}")
+  message(FATAL_ERROR "output lacks '${EXPECT}'")
+endif()
