@@ -19,17 +19,21 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(mujoco REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # ---- the libraries, one per layer (cmake/StableBCLibrary.cmake) --------------
 # stablebc::core: datasets, dynamics, the Stable-BC loss, models, training and
-# export. Needs only LibTorch and fmt at a consumer's link (Eigen and
-# nlohmann-json are used inside, header-only).
+# export. Needs only LibTorch, fmt and zlib (the archive checks) at a
+# consumer's link; Eigen and nlohmann-json are used inside, header-only.
 stablebc_add_library(core
   HEADER_DIRS src/common datasets src/dynamics src/loss models src/training
   SOURCES
     src/common/allocator.cpp
     src/common/atomic_file.cpp
     src/common/error.cpp
+    src/common/checksum.cpp
+    src/common/zip_archive.cpp
+    src/common/folder_lock.cpp
     datasets/dataset.cpp
     datasets/csv_format.cpp
     datasets/rows_json.cpp
@@ -41,6 +45,7 @@ stablebc_add_library(core
     src/loss/eigen_term.cpp
     src/loss/stable_bc_loss.cpp
     models/policy.cpp
+    models/finite_weights.cpp
     models/torchscript_export.cpp
     models/autoencoder.cpp
     src/training/trainer.cpp
@@ -51,7 +56,15 @@ stablebc_add_library(core
     src/training/autoencoder_training.cpp)
 target_link_libraries(stablebc_core
   PUBLIC ${TORCH_LIBRARIES}
-  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:Eigen3::Eigen>)
+  PRIVATE fmt::fmt ZLIB::ZLIB $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+          $<BUILD_INTERFACE:Eigen3::Eigen>)
+
+# A fuzzing build (clang, scripts/fuzz.sh) needs only the core and the fuzzers.
+option(STABLEBC_FUZZ "Build the libFuzzer harnesses of the loaders instead of the project" OFF)
+if(STABLEBC_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # stablebc::tasks: the paper's four experiments (environments, experts, the
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their
@@ -118,7 +131,7 @@ target_include_directories(stablebc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # this tree; an installed binary finds its own copy (cli/cli_support.h).
 target_compile_definitions(stablebc PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                            STABLEBC_VERSION="${PROJECT_VERSION}")
-stablebc_set_warnings(stablebc)
+stablebc_project_target(stablebc)
 
 install(TARGETS stablebc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The paper's published curves, found by an installed binary next to itself.
@@ -142,7 +155,7 @@ if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
                  eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp)
   target_link_libraries(stablebc_bench PRIVATE stablebc::experiments OpenMP::OpenMP_CXX benchmark::benchmark)
-  stablebc_set_warnings(stablebc_bench)
+  stablebc_project_target(stablebc_bench)
 endif()
 
 # ---- tests -------------------------------------------------------------------

@@ -24,7 +24,7 @@ function(stablebc_add_library component)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${STABLEBC_BUILD_INCLUDE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  stablebc_set_warnings(${target})
+  stablebc_project_target(${target})
 
   file(MAKE_DIRECTORY ${STABLEBC_BUILD_INCLUDE_DIR}/stablebc)
   foreach(dir IN LISTS ARG_HEADER_DIRS)

@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -30,6 +33,18 @@ std::vector<std::string> split_fields(const std::string& line) {
   while (std::getline(in, field, ',')) fields.push_back(trim(field));
   if (!line.empty() && line.back() == ',') fields.emplace_back();
   return fields;
+}
+
+// A field as it appears in a message: control bytes (a NUL would end the
+// message) shown as \xNN, and at most 40 characters of a long one.
+std::string shown(const std::string& field) {
+  std::string out;
+  for (size_t i = 0; i < field.size() && out.size() < 40; ++i) {
+    const auto c = static_cast<unsigned char>(field[i]);
+    out += c < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", c) : std::string(1, field[i]);
+  }
+  if (out.size() >= 40 && field.size() > 40) out += fmt::format("... ({} characters)", field.size());
+  return out;
 }
 
 // Where each kind of column sits in a row.
@@ -60,7 +75,7 @@ Layout parse_header(const std::string& path, int line, const std::vector<std::st
   for (int c = 0; c < static_cast<int>(names.size()); ++c) {
     const std::string& name = names[c];
     auto duplicate = [&] {
-      throw_input_error(path, line, c + 1, "duplicate column '" + name + "'");
+      throw_input_error(path, line, c + 1, "duplicate column '" + shown(name) + "'");
     };
     if (name == "episode") {
       if (layout.episode_col >= 0) duplicate();
@@ -80,7 +95,7 @@ Layout parse_header(const std::string& path, int line, const std::vector<std::st
     std::map<int, int>* target = kind == 'x' ? &xs : kind == 'y' ? &ys : kind == 'u' ? &us : nullptr;
     if (!target || !numeric)
       throw_input_error(path, line, c + 1,
-                        "unknown column '" + name +
+                        "unknown column '" + shown(name) +
                             "' (expected episode, t, x<k>, y<k> or u<k>)");
     const int k = std::stoi(digits);
     if (target->count(k)) duplicate();
@@ -99,7 +114,7 @@ Layout map_header(const std::string& path, int line, const std::vector<std::stri
   std::map<std::string, int> where;
   for (int c = 0; c < static_cast<int>(names.size()); ++c) {
     if (where.count(names[c]))
-      throw_input_error(path, line, c + 1, "duplicate column '" + names[c] + "'");
+      throw_input_error(path, line, c + 1, "duplicate column '" + shown(names[c]) + "'");
     where[names[c]] = c;
   }
   auto find = [&](const std::string& name) {
@@ -128,16 +143,17 @@ double parse_number(const std::string& path, int line, int column, const std::st
   char* end = nullptr;
   const double v = std::strtod(field.c_str(), &end);
   if (end != field.c_str() + field.size())
-    throw_input_error(path, line, column, "'" + field + "' is not a number");
-  if (!std::isfinite(v) || errno == ERANGE)
-    throw_input_error(path, line, column, "value '" + field + "' is not finite");
+    throw_input_error(path, line, column, "'" + shown(field) + "' is not a number");
+  // ERANGE also flags a subnormal result such as 1e-320, which is a fine value.
+  if (!std::isfinite(v) || (errno == ERANGE && std::fabs(v) == HUGE_VAL))
+    throw_input_error(path, line, column, "value '" + shown(field) + "' is not finite");
   return v;
 }
 
 int64_t parse_integer(const std::string& path, int line, int column, const std::string& field) {
   const double v = parse_number(path, line, column, field);
   if (v != std::floor(v) || std::fabs(v) > 9.0e15)
-    throw_input_error(path, line, column, "'" + field + "' is not an integer");
+    throw_input_error(path, line, column, "'" + shown(field) + "' is not an integer");
   return static_cast<int64_t>(v);
 }
 
@@ -162,8 +178,18 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   if (named.x.empty() && (!named.y.empty() || !named.u.empty() || !named.episode.empty() ||
                           !named.t.empty()))
     throw_input_error(path, 0, 0, "CsvColumns names y, u, episode or t columns but no x column");
-  std::ifstream in(path);
-  if (!in) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw_input_error(path, 0, 0, "is a directory, not a CSV file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
+  // Whole file: a UTF-8 byte-order mark is dropped, and old Mac (CR-only) or
+  // Windows (CRLF) line ends read as plain line ends.
+  std::string content{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+  if (content.compare(0, 3, "\xEF\xBB\xBF") == 0) content.erase(0, 3);
+  if (content.find('\n') == std::string::npos)
+    std::replace(content.begin(), content.end(), '\r', '\n');
+  std::istringstream in(content);
 
   Layout layout;
   bool have_header = false;

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -16,12 +17,16 @@ Dataset load_rows_json(const std::string& path, const RowsJsonLayout& layout) {
   if (layout.nx <= 0 || layout.ny < 0 || layout.nu <= 0)
     throw InputError(fmt::format("{}: need nx > 0, ny >= 0, nu > 0 (got {}, {}, {})", path,
                                  layout.nx, layout.ny, layout.nu));
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw_input_error(path, 0, 0, "is a directory, not a JSON file");
   std::ifstream in(path);
   if (!in) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::out_of_range& e) {  // e.g. 1e400: a number beyond double
+    throw_input_error(path, 0, 0, std::string("a number is out of range: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {
     throw_input_error(path, 0, 0, std::string("invalid JSON: ") + e.what());
   }
   if (!doc.is_array()) throw_input_error(path, 0, 0, "expected a JSON list of rows");

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -28,6 +29,13 @@ void run_eval(const EvalArgs& a) {
   const auto task = tasks::make_task(a.task);
   if (!a.eval.video_path.empty() && !task->has_camera())
     throw UsageError("--video records a camera: task " + task->name() + " has none (air_hockey does)");
+  // Checked before the rollouts, so that a bad output path cannot throw the
+  // evaluation away at its end.
+  for (const std::string& out : {a.eval.plot_path, a.eval.video_path}) {
+    std::error_code ec;
+    if (!out.empty() && std::filesystem::is_directory(out, ec))
+      throw UsageError(out + " is a directory; --plot and --video take a file name");
+  }
   auto options = a.eval;
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
   const auto* hockey = dynamic_cast<const tasks::AirHockeyTask*>(task.get());
@@ -73,7 +81,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")
       ->check(positive());
   cmd->add_option("--video", a->eval.video_path, "Air hockey: record the first rollout's camera to an AVI");
-  cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->capture_default_str();
+  cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->check(seed_value())->capture_default_str();
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts");
   cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();
   cmd->add_option("--action-noise", a->eval.action_noise,

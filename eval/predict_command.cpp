@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/models/torchscript_export.h"
 #include "src/cli/commands.h"
+#include "stablebc/common/error.h"
 
 namespace stablebc::cli {
 namespace {
@@ -17,7 +19,16 @@ struct PredictArgs {
   std::string policy, data, out = "predictions.csv";
 };
 
+// True when `a` and `b` name one existing file (through links or ./ too).
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec) && !ec;
+}
+
 void run_predict(const PredictArgs& a) {
+  for (const auto& [flag, path] : {std::pair{"--data", a.data}, std::pair{"--policy", a.policy}})
+    if (same_file(a.out, path))
+      throw UsageError("--out " + a.out + " is the " + flag + " file; choose another output file");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
   auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));

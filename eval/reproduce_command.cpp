@@ -60,7 +60,7 @@ void add_reproduce_command(CLI::App& app) {
                   "100; air_hockey 10)")->check(positive());
   cmd->add_option("--epochs", o.epochs, "Training epochs (0: the task's default)")
       ->check(non_negative())->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Base seed of every run")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Base seed of every run")->check(seed_value())->capture_default_str();
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
                   "CCIL's dynamics: known (the reference's augmentation) or learned (CCIL paper)")
       ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();

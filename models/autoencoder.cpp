@@ -4,10 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "stablebc/models/policy.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/zip_archive.h"
+#include "stablebc/models/finite_weights.h"
 
 namespace stablebc::models {
 namespace {
@@ -65,14 +68,19 @@ void save_autoencoder(Autoencoder& model, const std::string& path) {
   archive.write("stablebc_autoencoder_sizes", torch::tensor(sizes, torch::kLong));
   archive.write("pixel_scale", torch::tensor(o.pixel_scale(), torch::kFloat64));
   model->save(archive);
-  write_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
+  expect_finite_weights(named_weights(*model), path, "(the autoencoder diverged)");
+  std::ostringstream bytes;  // in memory first, see models/torchscript_export.cpp
+  archive.save_to(bytes);
+  write_bytes_atomically(path, bytes.str());
 }
 
 Autoencoder load_autoencoder(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": autoencoder file not found");
+  const std::string bytes = read_verified_archive(path);
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path);
+    std::istringstream stream(bytes);
+    archive.load_from(stream);
     torch::Tensor sizes, scale;
     archive.read("stablebc_autoencoder_sizes", sizes);
     archive.read("pixel_scale", scale);
@@ -84,6 +92,7 @@ Autoencoder load_autoencoder(const std::string& path) {
     o.pixel_scale(scale.item<double>());
     Autoencoder model(o);
     model->load(archive);
+    expect_finite_weights(named_weights(*model), path);
     return model;
   } catch (const c10::Error&) {
     throw InputError(path + ": not an autoencoder saved by stablebc (unreadable or wrong contents)");

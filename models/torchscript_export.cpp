@@ -5,9 +5,12 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/zip_archive.h"
+#include "stablebc/models/finite_weights.h"
 
 namespace stablebc::models {
 namespace {
@@ -46,6 +49,8 @@ std::string forward_source(size_t n_layers, Activation activation, size_t n_enco
 
 void export_policy(Policy& policy, const ExportInfo& info, const std::string& path) {
   torch::NoGradGuard no_grad;
+  expect_finite_weights(named_weights(*policy), path, "(cannot export a policy that diverged)");
+  if (info.encoder) expect_finite_weights(named_weights(*info.encoder), path, "(in the encoder)");
   torch::jit::Module m("StableBcPolicy");
   const auto& opt = policy->options();
   const auto f32 = torch::kFloat32;
@@ -79,16 +84,23 @@ void export_policy(Policy& policy, const ExportInfo& info, const std::string& pa
     }
   }
   m.define(forward_source(layers.size(), opt.activation(), n_encoder));
-  write_atomically(path, [&](const std::string& tmp) { m.save(tmp); });
+  // In memory first: LibTorch's file writer finishes the archive in its
+  // destructor, where a full disk would end the program.
+  std::ostringstream bytes;
+  m.save(bytes);
+  write_bytes_atomically(path, bytes.str());
 }
 
 ExportedPolicy::ExportedPolicy(const std::string& path) : path_(path) {
   if (!std::filesystem::exists(path))
     throw InputError(path + ": policy file not found");
+  const std::string bytes = read_verified_archive(path);
   try {
-    module_ = std::make_unique<torch::jit::Module>(torch::jit::load(path));
-  } catch (const c10::Error&) {
-    throw InputError(path + ": not a TorchScript policy (torch::jit::load failed)");
+    std::istringstream in(bytes);
+    module_ = std::make_unique<torch::jit::Module>(torch::jit::load(in));
+  } catch (const std::exception&) {
+    throw InputError(path + ": not a TorchScript policy (torch::jit::load failed; a checkpoint.pt "
+                            "is not a policy: use policy.pt)");
   }
   try {
     info_.nx = module_->attr("nx").toInt();
@@ -101,6 +113,10 @@ ExportedPolicy::ExportedPolicy(const std::string& path) : path_(path) {
     throw InputError(path + ": TorchScript module lacks the policy attributes "
                             "(nx, ny, nu, algorithm, dynamics, task); was it exported by stablebc?");
   }
+  NamedTensors weights;
+  for (const auto& p : module_->named_parameters()) weights.emplace_back(p.name, p.value);
+  for (const auto& b : module_->named_buffers()) weights.emplace_back(b.name, b.value);
+  expect_finite_weights(weights, path);
   module_->eval();
 }
 
@@ -113,7 +129,19 @@ torch::Tensor ExportedPolicy::forward(const torch::Tensor& state) {
     throw InputError(fmt::format("{}: policy expects states with {} columns (nx {} + ny {}), got {}",
                                  path_, info_.nx + info_.ny, info_.nx, info_.ny,
                                  state.dim() == 2 ? state.size(1) : -1));
-  return module_->forward({state.to(torch::kFloat32)}).toTensor();
+  const auto input = state.to(torch::kFloat32);
+  if (!torch::isfinite(input).all().item<bool>()) {
+    const auto bad = (~torch::isfinite(input)).nonzero()[0];
+    throw InputError(fmt::format(
+        "{}: state row {} column {} is {} as float32 (the policy's precision: |values| must be "
+        "below 3.4e38)",
+        path_, bad[0].item<int64_t>() + 1, bad[1].item<int64_t>() + 1,
+        state[bad[0].item<int64_t>()][bad[1].item<int64_t>()].item<double>()));
+  }
+  auto action = module_->forward({input}).toTensor();
+  if (!torch::isfinite(action).all().item<bool>())
+    throw InputError(path_ + ": the policy's output is NaN or infinite");
+  return action;
 }
 
 void ExportedPolicy::expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const {

@@ -30,12 +30,14 @@ export DEBIAN_FRONTEND=noninteractive
 #   libmujoco-dev                     the air-hockey table's physics (MuJoCo 2.2.2)
 #   libqhull-dev                      named by MuJoCo's CMake config; without it configuring fails
 #   libgl-dev libopengl-dev           MuJoCo's CMake config requires OpenGL even for headless physics
+#   zlib1g-dev                        inflating the compressed entries of policy and checkpoint
+#                                     archives to check their CRC-32 (LibTorch does not)
 #   doxygen                           the API reference of the installed headers (docs/Doxyfile;
 #                                     the api_docs test fails on any warning)
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
-  libmujoco-dev libqhull-dev libgl-dev libopengl-dev doxygen"
+  libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev doxygen"
 
 missing=""
 for p in $PACKAGES; do

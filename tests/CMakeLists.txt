@@ -20,6 +20,11 @@ add_executable(stablebc_tests
   test_air_hockey_sim.cpp
   test_air_hockey_task.cpp
   test_rm_anova.cpp
+  test_zip_archive.cpp
+  test_atomic_file.cpp
+  test_folder_lock.cpp
+  test_fuzz_regressions.cpp
+  fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX
                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
@@ -27,8 +32,9 @@ target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenM
 target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stablebc_tests PRIVATE
   STABLEBC_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  STABLEBC_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
   STABLEBC_PYTHON="/usr/bin/python3")
-stablebc_set_warnings(stablebc_tests)
+stablebc_project_target(stablebc_tests)
 
 include(GoogleTest)
 gtest_discover_tests(stablebc_tests DISCOVERY_TIMEOUT 60)
@@ -83,3 +89,6 @@ if(DOXYGEN_EXECUTABLE)
            STABLEBC_DOCS_OUT=${PROJECT_BINARY_DIR}/docs ${DOXYGEN_EXECUTABLE} docs/Doxyfile
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
+
+add_test(NAME cli_range_checks
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

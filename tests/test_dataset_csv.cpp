@@ -174,5 +174,38 @@ TEST(DatasetCsv, OwnLayoutNamesAMissingColumnAndABadValue) {
   EXPECT_THROW_WITH(load_csv(dir.file("log.csv"), options), InputError, "no x column");
 }
 
+TEST(DatasetCsv, ByteOrderMarkAndOldMacLineEndsLoad) {
+  TempDir dir;
+  write_file(dir.file("bom.csv"), "\xEF\xBB\xBFx0,u0\n1,2\n");
+  EXPECT_EQ(load_csv(dir.file("bom.csv")).size(), 1);
+  write_file(dir.file("cr.csv"), "x0,u0\r1,2\r3,4\r");
+  const auto d = load_csv(dir.file("cr.csv"));
+  ASSERT_EQ(d.size(), 2);
+  EXPECT_EQ(d.u[1][0].item<double>(), 4.0);
+}
+
+TEST(DatasetCsv, SubnormalNumbersAreValues) {
+  TempDir dir;
+  write_file(dir.file("tiny.csv"), "x0,u0\n1e-320,2\n");
+  EXPECT_EQ(load_csv(dir.file("tiny.csv")).x[0][0].item<double>(), 1e-320);
+  write_file(dir.file("huge.csv"), "x0,u0\n1e400,2\n");
+  EXPECT_THROW_WITH(load_csv(dir.file("huge.csv")), InputError, "huge.csv:2", "not finite");
+}
+
+TEST(DatasetCsv, MessagesShowControlBytesAndCutLongFields) {
+  TempDir dir;
+  write_file(dir.file("nul.csv"), std::string("x0,u0\n1,a\0b\n", 12));
+  EXPECT_THROW_WITH(load_csv(dir.file("nul.csv")), InputError, "nul.csv:2", "'a\\x00b' is not a number");
+  write_file(dir.file("long.csv"), "x0,u0\n1," + std::string(100000, 'z') + "\n");
+  try {
+    load_csv(dir.file("long.csv"));
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 200u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(100000 characters)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW_WITH(load_csv(dir.path()), InputError, "is a directory");
+}
+
 }  // namespace
 }  // namespace stablebc::datasets

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/tasks/intersection_task.h"
@@ -109,6 +110,33 @@ TEST(RunRecord, RoundTripAndMismatch) {
                     "is for ccil/demos5_rep3");
   EXPECT_THROW_WITH(load_record(dir.file("r.json"), "visual", {"ccil", 5, 3}), InputError,
                     "task 'intersection'");
+}
+
+TEST(RunRecord, AnEditedOrDamagedRecordIsRefused) {
+  TempDir dir;
+  RunRecord r;
+  r.task = "intersection";
+  r.key = {"bc", 5, 0};
+  r.config_json = "{}";
+  r.tests[1] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  save_record(r, dir.file("r.json"));
+  std::string text = read(dir.file("r.json"));
+  const auto at = text.find("-12.25");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 6, "-10.25");  // still valid JSON, another metric
+  std::ofstream(dir.file("r.json")) << text;
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"bc", 5, 0}), InputError,
+                    "r.json", "fails its content hash");
+}
+
+TEST(Reproduce, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
+  TempDir dir;
+  const FolderLock first(dir.file("out"), "the first reproduce");
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  EXPECT_THROW_WITH(reproduce(task, tiny(dir.file("out")), log), InputError, "is in use by",
+                    "the first reproduce");
+  EXPECT_FALSE(fs::exists(dir.file("out/experiment.json")));
 }
 
 }  // namespace

@@ -43,7 +43,7 @@ TEST(TorchScriptExport, BadFilesAndShapesAreClearErrors) {
   TempDir dir;
   EXPECT_THROW_WITH(ExportedPolicy(dir.file("none.pt")), InputError, "none.pt", "not found");
   stablebc::testing::write_file(dir.file("junk.pt"), "not a zip");
-  EXPECT_THROW_WITH(ExportedPolicy(dir.file("junk.pt")), InputError, "junk.pt", "not a TorchScript");
+  EXPECT_THROW_WITH(ExportedPolicy(dir.file("junk.pt")), InputError, "junk.pt", "not a zip archive");
   auto policy = trained_looking_policy(Activation::kReLU);
   export_policy(policy, {"bc", "single_integrator", "test"}, dir.file("p.pt"));
   ExportedPolicy loaded(dir.file("p.pt"));

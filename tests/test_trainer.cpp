@@ -2,12 +2,15 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "stablebc/common/error.h"
 #include "stablebc/dynamics/single_integrator.h"
 #include "stablebc/training/demo_data.h"
 #include "stablebc/training/train_run.h"
 #include "stablebc/training/trainer.h"
+#include "stablebc/tasks/intersection_task.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::training {
@@ -112,6 +115,68 @@ TEST(Trainer, UnknownAlgorithmIsAnInputError) {
   auto c = stable_config(dir.path(), 1);
   c.algorithm = "gail";
   EXPECT_THROW_WITH(run_training(c, small_data(), nullptr), InputError, "unknown algorithm 'gail'");
+}
+
+TEST(Trainer, APolicyWhoseActionsOverflowIsNotWritten) {
+  // The reported case: --lr 1e20, one epoch. Every step's loss is finite, but
+  // the last update leaves weights whose forward pass overflows.
+  TempDir dir;
+  const tasks::IntersectionTask task;
+  auto c = task.train_config("stable_bc");
+  c.seed = 1;
+  c.trainer.epochs = 1;
+  c.trainer.batch_size = 100;
+  c.trainer.lr = 1e20;
+  c.trainer.log_every = 0;
+  c.out_dir = dir.path();
+  EXPECT_THROW_WITH(run_training(c, task.collect(5, 1, nullptr), nullptr), TrainingDiverged,
+                    "NaN or infinite", "training states");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("policy.pt")));
+}
+
+TEST(Trainer, DataBeyondFloatRangeNamesTheValue) {
+  TempDir dir;
+  auto data = small_data();
+  data.x[2][1] = 1e39;  // finite in float64, infinite in the policy's float32
+  EXPECT_THROW_WITH(run_training(stable_config(dir.path(), 1), data, nullptr), InputError,
+                    "row 3 column 2", "1e+39", "float32");
+}
+
+TEST(Trainer, ResumeUnderAnotherNormalisationIsRefused) {
+  TempDir dir;
+  const auto data = small_data();
+  auto first = stable_config(dir.path(), 2);
+  first.normalization = InputNormalization::kNone;
+  run_training(first, data, nullptr);
+  auto other = stable_config(dir.path(), 4);
+  other.normalization = InputNormalization::kData;
+  other.resume = true;
+  EXPECT_THROW_WITH(run_training(other, data, nullptr), InputError, "another configuration");
+}
+
+TEST(Trainer, RefusedResumeLeavesTheFolderConfigAlone) {
+  TempDir dir;
+  const auto data = small_data();
+  run_training(stable_config(dir.path(), 2), data, nullptr);
+  std::ifstream before_in(dir.file("config.json"));
+  const std::string before{std::istreambuf_iterator<char>(before_in), {}};
+  auto bc = stable_config(dir.path(), 2);
+  bc.algorithm = "bc";
+  bc.resume = true;
+  EXPECT_THROW(run_training(bc, data, nullptr), InputError);
+  std::ifstream after_in(dir.file("config.json"));
+  const std::string after{std::istreambuf_iterator<char>(after_in), {}};
+  EXPECT_EQ(before, after);
+}
+
+TEST(Trainer, ResumeWithFewerEpochsThanTheCheckpointIsRefused) {
+  TempDir dir;
+  const auto data = small_data();
+  run_training(stable_config(dir.path(), 6), data, nullptr);
+  auto shorter = stable_config(dir.path(), 3);
+  shorter.resume = true;
+  EXPECT_THROW_WITH(run_training(shorter, data, nullptr), InputError, "checkpoint is at epoch 6",
+                    "3 epochs");
 }
 
 }  // namespace

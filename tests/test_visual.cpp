@@ -59,7 +59,7 @@ TEST(Autoencoder, SavesLoadsAndRefusesOtherFiles) {
   EXPECT_EQ(back->options().latent(), 4);
   EXPECT_THROW_WITH(models::load_autoencoder(dir.file("none.pt")), InputError, "none.pt", "not found");
   stablebc::testing::write_file(dir.file("junk.pt"), "not a model");
-  EXPECT_THROW_WITH(models::load_autoencoder(dir.file("junk.pt")), InputError, "junk.pt", "not an autoencoder");
+  EXPECT_THROW_WITH(models::load_autoencoder(dir.file("junk.pt")), InputError, "junk.pt", "not a zip archive");
 }
 
 TEST(Autoencoder, ExportedPolicyContainsTheEncoder) {

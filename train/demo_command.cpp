@@ -63,7 +63,7 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->add_option("--demos", a->episodes, "Demonstrations")->check(positive())->capture_default_str();
   cmd->add_option("--epochs", a->epochs, "Training epochs")->check(positive())->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed")->check(seed_value())->capture_default_str();
   cmd->callback([a] { run_demo(*a); });
 }
 

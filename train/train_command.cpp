@@ -158,7 +158,7 @@ void add_train_command(CLI::App& app) {
                          ->check(non_negative())->capture_default_str();
   f["--checkpoint-every"] = cmd->add_option("--checkpoint-every", a->checkpoint_every, "Epochs between checkpoints")
                                 ->check(non_negative())->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")->check(seed_value())->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->callback([a] { run_train(*a); });

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
@@ -13,16 +15,44 @@ namespace stablebc::cli {
 
 namespace {
 
+// "-12", "007": an optional sign and digits only (the form an integer flag takes).
+bool looks_integral(const std::string& v) {
+  const size_t start = !v.empty() && (v[0] == '-' || v[0] == '+') ? 1 : 0;
+  return v.size() > start && v.find_first_not_of("0123456789", start) == std::string::npos;
+}
+
+// Integer flags are range-checked on their text: CLI11 would clamp
+// 99999999999999999999 to the largest int64 and wrap -1 into a uint64.
 CLI::Validator number_check(bool allow_zero) {
   const std::string what = allow_zero ? "a number >= 0" : "a positive number";
   return CLI::Validator(
       [allow_zero, what](std::string& value) -> std::string {
+        if (looks_integral(value)) {
+          errno = 0;
+          const long long v = std::strtoll(value.c_str(), nullptr, 10);
+          if (errno == ERANGE)
+            return "expected " + what + " of at most 9223372036854775807, got " + value;
+          return (allow_zero ? v >= 0 : v > 0) ? std::string() : "expected " + what + ", got " + value;
+        }
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
-        const bool ok = end != value.c_str() && *end == '\0' && (allow_zero ? v >= 0 : v > 0);
+        const bool ok = end != value.c_str() && *end == '\0' && std::isfinite(v) &&
+                        (allow_zero ? v >= 0 : v > 0);
         return ok ? std::string() : "expected " + what + ", got " + value;
       },
       allow_zero ? "NONNEGATIVE" : "POSITIVE");
+}
+
+CLI::Validator seed_check() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        const std::string what = "expected an integer from 0 to 18446744073709551615, got " + value;
+        if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos) return what;
+        errno = 0;
+        std::strtoull(value.c_str(), nullptr, 10);
+        return errno == ERANGE ? what : std::string();
+      },
+      "SEED");
 }
 
 }  // namespace
@@ -34,6 +64,11 @@ const CLI::Validator& positive() {
 
 const CLI::Validator& non_negative() {
   static const CLI::Validator v = number_check(true);
+  return v;
+}
+
+const CLI::Validator& seed_value() {
+  static const CLI::Validator v = seed_check();
   return v;
 }
 

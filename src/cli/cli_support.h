@@ -13,6 +13,8 @@ namespace stablebc::cli {
 // Option checks whose failure reads "--epochs: expected a positive number, got -1".
 const CLI::Validator& positive();
 const CLI::Validator& non_negative();
+// A seed: decimal digits, 0 to 2^64 - 1 ("--seed: expected an integer from 0 to ...").
+const CLI::Validator& seed_value();
 
 // "64,64" -> {64, 64}; throws InputError naming `flag` on anything else.
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag);

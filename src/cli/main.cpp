@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <c10/util/Exception.h>
 
+#include <cstdlib>
+#include <exception>
 #include <iostream>
 
 #include "src/cli/cli_support.h"
@@ -20,9 +22,29 @@ std::string first_line(const std::string& s) {
   return s.substr(b, s.find('\n', b) - b);
 }
 
+// Last resort for an exception that escapes where main cannot catch it (a
+// destructor, a thread): one line and exit code 1 instead of abort's trace.
+[[noreturn]] void on_terminate() {
+  std::string what = "unexpected termination";
+  if (const auto e = std::current_exception()) {
+    try {
+      std::rethrow_exception(e);
+    } catch (const c10::Error& err) {
+      what = first_line(err.what_without_backtrace());
+    } catch (const std::exception& err) {
+      what = first_line(err.what());
+    } catch (...) {
+      what = "unknown exception";
+    }
+  }
+  std::cerr << "stablebc: error: " << what << "\n";
+  std::_Exit(stablebc::cli::kExitFailure);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::set_terminate(on_terminate);
   stablebc::tune_allocator();
   CLI::App app{"stablebc: behavior cloning with the Stable-BC loss (Mehta et al., RA-L 2025)",
                "stablebc"};

@@ -1,7 +1,11 @@
 #include "stablebc/common/atomic_file.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <random>
 #include <system_error>
 
@@ -13,6 +17,9 @@ namespace fs = std::filesystem;
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string& tmp_path)>& write) {
   const fs::path target(path);
+  std::error_code ec;
+  if (fs::is_directory(target, ec))
+    throw InputError(path + ": cannot write: it is a directory (give a file name)");
   if (target.has_parent_path()) ensure_directory(target.parent_path().string());
   // A per-call suffix keeps two writers of the same target from sharing a temp.
   std::random_device rd;
@@ -20,26 +27,42 @@ void write_atomically(const std::string& path,
   try {
     write(tmp);
   } catch (...) {
-    std::error_code ec;
     fs::remove(tmp, ec);
     throw;
   }
-  std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();
     fs::remove(tmp, ec);
-    throw InputError(path + ": cannot write (" + ec.message() + ")");
+    throw InputError(path + ": cannot write (" + why + ")");
   }
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
+void write_bytes_atomically(const std::string& path, const std::string& bytes) {
   write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(path + ": cannot open for writing");
-    out << text;
-    out.close();
-    if (!out) throw InputError(path + ": write failed");
+    // POSIX calls, so that the reason of a failure (a full disk, a file size
+    // limit) is the errno of the call that failed.
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw InputError(path + ": cannot open for writing (" + std::strerror(errno) + ")");
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const std::string why = n < 0 ? std::strerror(errno) : "no progress";
+        ::close(fd);
+        throw InputError(path + ": write failed (" + why + ")");
+      }
+      done += static_cast<size_t>(n);
+    }
+    // fsync: a rename that survives a power cut must not point at lost data.
+    if (::fsync(fd) != 0 || ::close(fd) != 0)
+      throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
   });
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  write_bytes_atomically(path, text);
 }
 
 void ensure_directory(const std::string& dir) {

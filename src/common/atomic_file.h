@@ -12,6 +12,11 @@ namespace stablebc {
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string& tmp_path)>& write);
 
+/// Writes `bytes` to `path` atomically and durably (fsync before the rename).
+/// A failure (a full disk, a directory at `path`) throws InputError naming
+/// `path` and the reason, and leaves neither the target nor a temporary behind.
+void write_bytes_atomically(const std::string& path, const std::string& bytes);
+
 /// Writes `text` to `path` atomically.
 void write_text_atomically(const std::string& path, const std::string& text);
 

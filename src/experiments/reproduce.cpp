@@ -21,6 +21,7 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
 #include "stablebc/experiments/summary_report.h"
 
 namespace stablebc::experiments {
@@ -66,7 +67,10 @@ void claim_folder(const ReproduceOptions& o, const std::string& task) {
                                      settings.at(key).dump()));
     return;
   }
-  if (fs::exists(o.out_dir) && !fs::is_empty(o.out_dir))
+  bool empty = true;
+  for (const auto& entry : fs::directory_iterator(o.out_dir))
+    empty = empty && entry.path().filename() == FolderLock::kFileName;
+  if (!empty)
     throw InputError(o.out_dir + " exists and is not a stablebc results folder; choose another --out");
   ensure_directory(o.out_dir);
   write_text_atomically(marker, settings.dump(2) + "\n");
@@ -251,6 +255,11 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   if (o.rollouts <= 0) o.rollouts = task.default_rollouts();
   for (const auto& a : o.algorithms) task.check_algorithm(a);
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
+  constexpr int64_t kMaxRuns = 1000000;  // far beyond any grid; keeps the plan in memory
+  if (o.reps > kMaxRuns || static_cast<int64_t>(o.demos.size() * o.algorithms.size()) * o.reps > kMaxRuns)
+    throw UsageError(fmt::format("reproduce: --reps {} with {} demo counts and {} algorithms is more "
+                                 "than {} runs", o.reps, o.demos.size(), o.algorithms.size(), kMaxRuns));
+  const FolderLock owner(o.out_dir, "stablebc reproduce --task " + task.name());
   claim_folder(o, task.name());
 
   // Every run, the finished ones read back (a corrupt record stops the run with its name).

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/checksum.h"
 #include "stablebc/common/error.h"
 
 namespace stablebc::experiments {
@@ -29,6 +30,9 @@ void save_record(const RunRecord& r, const std::string& path) {
             {"train_rows", r.train_rows},
             {"final_loss", r.final_loss},
             {"tests", tests}};
+  // The record's own hash over its compact form (keys sorted, numbers in
+  // shortest round-trip form) detects a damaged or edited record on load.
+  j["content_hash"] = content_hash(j.dump());
   write_text_atomically(path, j.dump(2) + "\n");
 }
 
@@ -37,7 +41,15 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
   if (!in) throw InputError(path + ": cannot open run record");
   RunRecord r;
   try {
-    const json j = json::parse(in);
+    json j = json::parse(in);
+    if (!j.is_object() || !j.contains("content_hash") || !j["content_hash"].is_string())
+      throw InputError(path + ": run record has no content hash (written by an older stablebc or "
+                              "by hand); delete it to run this configuration again");
+    const std::string stored = j["content_hash"].get<std::string>();
+    j.erase("content_hash");
+    if (content_hash(j.dump()) != stored)
+      throw InputError(path + ": run record fails its content hash (damaged or edited); delete it "
+                              "to run this configuration again");
     r.task = j.at("task").get<std::string>();
     r.key.algorithm = j.at("algorithm").get<std::string>();
     r.key.demos = j.at("demos").get<int64_t>();

@@ -21,6 +21,17 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
+namespace {
+
+// For /bin/sh: single quotes, a quote inside written as '\''.
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
 void render_png(const std::string& png_path, const std::string& commands, int width, int height) {
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
     throw InputError(png_path + ": cannot draw the figure: gnuplot is not installed "
@@ -35,7 +46,8 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
              << "set output " << quoted(tmp_png) << "\n"
              << commands << "\nunset output\n";
     }
-    const std::string cmd = "gnuplot " + quoted(script_path) + " >" + quoted(log_path) + " 2>&1";
+    const std::string cmd =
+        "gnuplot " + shell_quoted(script_path) + " >" + shell_quoted(log_path) + " 2>&1";
     const int rc = std::system(cmd.c_str());
     std::string first_error;
     {
@@ -49,7 +61,8 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
     std::filesystem::remove(script_path, ec);
     std::filesystem::remove(log_path, ec);
     if (rc != 0 || !std::filesystem::exists(tmp_png))
-      throw InputError(png_path + ": gnuplot failed: " + first_error);
+      throw InputError(png_path + ": gnuplot failed: " +
+                       (first_error.empty() ? "exit status " + std::to_string(rc) : first_error));
   });
 }
 

@@ -3,9 +3,12 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/zip_archive.h"
+#include "stablebc/models/finite_weights.h"
 
 namespace stablebc::training {
 namespace {
@@ -60,15 +63,21 @@ void save_checkpoint(const std::string& path, const std::string& fingerprint,
   archive.write("fingerprint", c10::IValue(fingerprint));
   archive.write("epoch", torch::tensor(state.epoch, torch::kLong));
   archive.write("history", history_to_tensor(state.history));
-  write_atomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
+  // Serialised in memory first: LibTorch's file writer finishes the archive in
+  // its destructor, where a full disk would end the program.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_bytes_atomically(path, bytes.str());
 }
 
 CheckpointState load_checkpoint(const std::string& path, const std::string& fingerprint,
                                 models::Policy& policy, torch::optim::Optimizer& optimizer) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": checkpoint not found");
+  const std::string bytes = read_verified_archive(path);
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path);
+    std::istringstream in(bytes);
+    archive.load_from(in);
   } catch (const c10::Error&) {
     throw InputError(path + ": not a readable checkpoint");
   }
@@ -81,12 +90,18 @@ CheckpointState load_checkpoint(const std::string& path, const std::string& fing
   torch::serialize::InputArchive policy_archive, optimizer_archive;
   archive.read("policy", policy_archive);
   archive.read("optimizer", optimizer_archive);
-  policy->load(policy_archive);
-  policy->refresh_flags();
-  optimizer.load(optimizer_archive);
   torch::Tensor epoch, history;
-  archive.read("epoch", epoch);
-  archive.read("history", history);
+  try {
+    policy->load(policy_archive);
+    policy->refresh_flags();
+    optimizer.load(optimizer_archive);
+    archive.read("epoch", epoch);
+    archive.read("history", history);
+  } catch (const c10::Error&) {
+    throw InputError(path + ": checkpoint does not match this policy or optimiser");
+  }
+  models::expect_finite_weights(models::named_weights(*policy), path,
+                                "(the run it comes from diverged; delete it to start afresh)");
   return {epoch.item<int64_t>(), history_from_tensor(history.contiguous())};
 }
 

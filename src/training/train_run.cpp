@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
@@ -116,8 +117,12 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std:
   const int64_t batch = trainer.resolved_batch_size(split.train.size());
   TrainRunResult result;
   result.config_json = config_json(c, batch, split.train.size(), split.validation.size());
-  write_text_atomically(c.out_dir + "/config.json", result.config_json);
+  // A resumed run writes its config only once the checkpoint has been accepted,
+  // so a refused resume leaves the folder describing what is in it.
+  const bool resuming = c.resume && std::filesystem::exists(c.trainer.checkpoint_path);
+  if (!resuming) write_text_atomically(c.out_dir + "/config.json", result.config_json);
   result.history = trainer.fit(split.train, split.validation, c.resume);
+  if (resuming) write_text_atomically(c.out_dir + "/config.json", result.config_json);
   write_text_atomically(c.out_dir + "/loss_curve.csv", history_csv(result.history));
   result.policy_path = c.out_dir + "/policy.pt";
   models::export_policy(policy, {label, c.dynamics, c.task, encoder ? encoder.get() : nullptr},

@@ -11,6 +11,8 @@
 #include "stablebc/datasets/batching.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/training/checkpoint.h"
+#include "stablebc/common/error.h"
+#include "stablebc/models/finite_weights.h"
 
 namespace stablebc::training {
 namespace {
@@ -22,12 +24,34 @@ std::string fingerprint(const TrainerOptions& o, const models::Policy& policy,
   std::string widths;
   for (auto w : p.hidden()) widths += std::to_string(w) + ",";
   const double checksum = (train.x.sum() + 3.0 * train.y.sum() + 7.0 * train.u.sum()).item<double>();
+  // The input normalisation and output map are part of the policy a
+  // checkpoint continues: resuming under other ones would train another function.
+  auto sum_of = [](const torch::Tensor& t) { return t.defined() ? t.sum().item<double>() : 0.0; };
+  const double maps = sum_of(policy->input_mean()) + 3.0 * sum_of(policy->input_std()) +
+                      7.0 * sum_of(policy->output_scale()) + 11.0 * sum_of(policy->output_offset());
   return fmt::format("form={} l_a2={:.17g} l_eig={:.17g} red={} lr={:.17g} wd={:.17g} batch={} "
-                     "seed={} policy={}-{}[{}]{}-{} data={}:{:.17g}",
+                     "seed={} policy={}-{}[{}]{}-{} maps={:.17g} data={}:{:.17g}",
                      loss::to_string(o.loss.form), o.loss.lambda_a2, o.loss.lambda_eig,
                      loss::to_string(o.loss.eigen.reduction), o.lr, o.weight_decay, batch_size,
                      o.seed, p.nx(), p.ny(), widths, models::to_string(p.activation()), p.nu(),
-                     train.size(), checksum);
+                     maps, train.size(), checksum);
+}
+
+// Data that is finite in float64 but not in the policy's precision (|x| > 3.4e38
+// in float32) would make every loss infinite; name the value instead.
+void expect_representable(const torch::Tensor& original, const torch::Tensor& converted,
+                          const char* what) {
+  if (converted.numel() == 0) return;
+  const auto lost = torch::isfinite(original) & ~torch::isfinite(converted);
+  if (!lost.any().item<bool>()) return;
+  const auto bad = lost.nonzero()[0];
+  const int64_t row = bad[0].item<int64_t>(), col = bad[1].item<int64_t>();
+  throw InputError(fmt::format(
+      "training data: {} row {} column {} is {:g}, beyond the policy's {} range (|value| < {:g}); "
+      "rescale the data",
+      what, row + 1, col + 1, original[row][col].item<double>(),
+      converted.scalar_type() == torch::kFloat32 ? "float32" : "floating-point",
+      converted.scalar_type() == torch::kFloat32 ? 3.4028234663852886e38 : 1.7976931348623157e308));
 }
 
 }  // namespace
@@ -68,6 +92,8 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
   const auto dtype = policy_->layers().front()->weight.scalar_type();
   const auto state = train.state().to(dtype).contiguous();
   const auto target = train.u.to(dtype).contiguous();
+  expect_representable(train.state(), state, "state");
+  expect_representable(train.u, target, "action");
   const int64_t n = train.size();
   const int64_t batch_size = resolved_batch_size(n);
   const bool have_val = validation.size() > 0;
@@ -84,6 +110,10 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
   const bool checkpoints = !options_.checkpoint_path.empty();
   if (resume && checkpoints && std::filesystem::exists(options_.checkpoint_path)) {
     ckpt = load_checkpoint(options_.checkpoint_path, print, policy_, optimizer);
+    if (ckpt.epoch > options_.epochs)
+      throw InputError(fmt::format("{}: checkpoint is at epoch {}, beyond the {} epochs asked for; "
+                                   "ask for at least {} or start in another folder",
+                                   options_.checkpoint_path, ckpt.epoch, options_.epochs, ckpt.epoch));
     if (log_)
       *log_ << fmt::format("[{}] resumed from {} at epoch {}\n", options_.label,
                            options_.checkpoint_path, ckpt.epoch);
@@ -127,6 +157,13 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
       zeroed.push_back(terms.eigen.zeroed_gradients);
       optimizer.step();
     }
+    // The loss of each step was finite, but the last update may not be.
+    const std::string bad = models::first_non_finite(models::named_weights(*policy_));
+    if (!bad.empty())
+      throw TrainingDiverged(fmt::format(
+          "[{}] weight '{}' became NaN or infinite in epoch {} (the last step's loss was {:.5g}); "
+          "try a smaller learning rate or lambda",
+          options_.label, bad, epoch, sums[0] / static_cast<double>(batches.size())));
     EpochRecord rec;
     rec.epoch = epoch;
     const double steps = static_cast<double>(batches.size());
@@ -170,6 +207,19 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
     }
   }
   policy_->eval();
+  // Finite weights can still overflow in the forward pass (weights of 1e20
+  // after a huge learning rate): a policy whose actions on its own training
+  // states are not finite is a diverged run, not a result.
+  {
+    torch::NoGradGuard no_grad;
+    const auto finite = torch::isfinite(policy_->forward(state)).all(1);
+    const int64_t bad = n - finite.sum().item<int64_t>();
+    if (bad > 0)
+      throw TrainingDiverged(fmt::format(
+          "[{}] after epoch {} the policy's action is NaN or infinite on {} of its {} training "
+          "states; try a smaller learning rate or lambda",
+          options_.label, options_.epochs, bad, n));
+  }
   return history;
 }
 

@@ -1,0 +1,121 @@
+#include "stablebc/common/zip_archive.h"
+
+#include <zlib.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <system_error>
+
+#include "stablebc/common/checksum.h"
+#include "stablebc/common/error.h"
+
+namespace stablebc {
+namespace {
+
+// Zip record signatures and sizes (PKWARE APPNOTE 4.3).
+constexpr uint32_t kLocalHeader = 0x04034b50;
+constexpr uint32_t kCentralHeader = 0x02014b50;
+constexpr uint32_t kEndOfCentral = 0x06054b50;
+constexpr size_t kLocalHeaderSize = 30;
+constexpr size_t kCentralHeaderSize = 46;
+constexpr size_t kEndOfCentralSize = 22;
+
+uint32_t read_u16(const std::string& b, size_t at) {
+  return static_cast<uint8_t>(b[at]) | static_cast<uint32_t>(static_cast<uint8_t>(b[at + 1])) << 8;
+}
+
+uint32_t read_u32(const std::string& b, size_t at) { return read_u16(b, at) | read_u16(b, at + 2) << 16; }
+
+[[noreturn]] void corrupt(const std::string& name, const std::string& what) {
+  throw InputError(name + ": is corrupted or truncated (" + what + ")");
+}
+
+constexpr uint64_t kMaxEntryBytes = uint64_t{1} << 32;  // what a non-zip64 size field can say
+
+// Raw deflate data (zip method 8) to its `size` bytes; false if it does not
+// inflate to exactly that.
+bool inflate_entry(std::string_view in, uint64_t size, std::string& out) {
+  if (size > kMaxEntryBytes) return false;
+  out.assign(static_cast<size_t>(size), '\0');
+  z_stream z{};
+  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) return false;
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  z.avail_in = static_cast<uInt>(in.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int rc = inflate(&z, Z_FINISH);
+  const bool ok = rc == Z_STREAM_END && z.total_out == size;
+  inflateEnd(&z);
+  return ok;
+}
+
+}  // namespace
+
+void verify_zip_bytes(const std::string& b, const std::string& name) {
+  if (b.size() < kEndOfCentralSize || read_u32(b, 0) != kLocalHeader)
+    throw InputError(name + ": not a zip archive (a policy, checkpoint or autoencoder file "
+                            "written by stablebc or torch)");
+  // The end-of-central-directory record, searched from the end (a comment may follow it).
+  size_t eocd = std::string::npos;
+  const size_t lowest = b.size() > kEndOfCentralSize + 65535 ? b.size() - kEndOfCentralSize - 65535 : 0;
+  for (size_t at = b.size() - kEndOfCentralSize + 1; at-- > lowest;) {
+    if (read_u32(b, at) == kEndOfCentral) {
+      eocd = at;
+      break;
+    }
+  }
+  if (eocd == std::string::npos) corrupt(name, "no end of central directory");
+  const uint32_t entries = read_u16(b, eocd + 10);
+  const uint64_t dir_size = read_u32(b, eocd + 12), dir_offset = read_u32(b, eocd + 16);
+  if (entries == 0xFFFF || dir_offset == 0xFFFFFFFFu) corrupt(name, "zip64 archives are not checked");
+  if (dir_offset + dir_size > eocd) corrupt(name, "central directory out of bounds");
+
+  size_t at = dir_offset;
+  for (uint32_t e = 0; e < entries; ++e) {
+    if (at + kCentralHeaderSize > eocd || read_u32(b, at) != kCentralHeader)
+      corrupt(name, "central directory entry " + std::to_string(e + 1) + " is damaged");
+    const uint32_t method = read_u16(b, at + 10);
+    const uint32_t crc = read_u32(b, at + 16);
+    const uint64_t csize = read_u32(b, at + 20), usize = read_u32(b, at + 24);
+    const size_t name_len = read_u16(b, at + 28), extra_len = read_u16(b, at + 30),
+                 comment_len = read_u16(b, at + 32);
+    const uint64_t local = read_u32(b, at + 42);
+    if (at + kCentralHeaderSize + name_len > eocd) corrupt(name, "entry name out of bounds");
+    const std::string entry = b.substr(at + kCentralHeaderSize, name_len);
+    at += kCentralHeaderSize + name_len + extra_len + comment_len;
+
+    if (local + kLocalHeaderSize > b.size() || read_u32(b, local) != kLocalHeader)
+      corrupt(name, "entry '" + entry + "' has no local header");
+    const uint64_t data = local + kLocalHeaderSize + read_u16(b, local + 26) + read_u16(b, local + 28);
+    if (data + csize > b.size()) corrupt(name, "entry '" + entry + "' extends past the end of the file");
+    const std::string_view stored = std::string_view(b).substr(data, csize);
+    std::string inflated;
+    if (method == 0) {
+      if (csize != usize) corrupt(name, "entry '" + entry + "' has inconsistent sizes");
+    } else if (method == 8) {
+      if (!inflate_entry(stored, usize, inflated))
+        corrupt(name, "entry '" + entry + "' does not decompress");
+    } else {
+      corrupt(name, "entry '" + entry + "' uses compression method " + std::to_string(method));
+    }
+    if (crc32(method == 0 ? stored : std::string_view(inflated)) != crc)
+      corrupt(name, "entry '" + entry + "' fails its CRC-32 check");
+  }
+}
+
+std::string read_verified_archive(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file (does it exist?)");
+  std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw InputError(path + ": cannot read file");
+  verify_zip_bytes(bytes, path);
+  return bytes;
+}
+
+void verify_zip_archive(const std::string& path) { read_verified_archive(path); }
+
+}  // namespace stablebc

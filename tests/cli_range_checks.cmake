@@ -1,0 +1,20 @@
+# Integer flags are range-checked on their text: out-of-range values are usage
+# errors (exit code 2, one line naming the value), never clamped or wrapped.
+function(expect_usage_error)
+  execute_process(COMMAND ${STABLEBC} ${ARGN} RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  string(STRIP "${err}" err)
+  if(NOT rc EQUAL 2)
+    message(FATAL_ERROR "stablebc ${ARGN}: expected exit code 2, got '${rc}' (${err})")
+  endif()
+  if(err MATCHES "\n")
+    message(FATAL_ERROR "stablebc ${ARGN}: error is more than one line: ${err}")
+  endif()
+  message(STATUS "stablebc ${ARGN}: ${err}")
+endfunction()
+
+expect_usage_error(train --data x.csv --epochs 99999999999999999999)
+expect_usage_error(train --data x.csv --seed -1)
+expect_usage_error(train --data x.csv --seed 18446744073709551616)
+expect_usage_error(reproduce --reps 99999999999999999999)
+expect_usage_error(reproduce --reps 2000000)
+expect_usage_error(eval --task intersection --policy p.pt --rollouts 1e400)

@@ -1,0 +1,59 @@
+// One owner per results folder: a second claimant is refused with the
+// holder's pid, and the folder is free again once the holder is gone.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <optional>
+#include <string>
+
+#include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc {
+namespace {
+
+using stablebc::testing::TempDir;
+
+TEST(FolderLock, SecondClaimantIsRefusedWithTheHolderNamed) {
+  TempDir dir;
+  std::optional<FolderLock> first(std::in_place, dir.file("results"), "test holder");
+  EXPECT_THROW_WITH(FolderLock(dir.file("results"), "second"), InputError, "results",
+                    "is in use by pid " + std::to_string(getpid()), "test holder");
+  first.reset();
+  EXPECT_NO_THROW(FolderLock(dir.file("results"), "third"));
+}
+
+TEST(FolderLock, AnotherProcessIsRefusedAndAKilledHolderFreesTheFolder) {
+  TempDir dir;
+  const std::string folder = dir.file("results");
+  std::optional<FolderLock> mine(std::in_place, folder, "parent");
+  const pid_t child = fork();
+  if (child == 0) {
+    try {
+      FolderLock theirs(folder, "child");
+      _exit(0);
+    } catch (const InputError&) {
+      _exit(3);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_EQ(WEXITSTATUS(status), 3);  // refused while we hold it
+  mine.reset();
+  // A holder killed without any cleanup: the kernel drops its lock.
+  const pid_t holder = fork();
+  if (holder == 0) {
+    FolderLock held(folder, "killed");
+    pause();
+    _exit(0);
+  }
+  usleep(200 * 1000);
+  kill(holder, SIGKILL);
+  waitpid(holder, &status, 0);
+  EXPECT_NO_THROW(FolderLock(folder, "after the kill"));
+}
+
+}  // namespace
+}  // namespace stablebc
