@@ -12,13 +12,7 @@ include(StableBCLibrary)
 find_package(Torch REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(OpenMP REQUIRED)
-find_package(Boost 1.74 REQUIRED)
-find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-find_package(mujoco REQUIRED)
 find_package(ZLIB REQUIRED)
 
 # ---- the libraries, one per layer (cmake/StableBCLibrary.cmake) --------------
@@ -65,6 +59,14 @@ if(STABLEBC_FUZZ)
   add_subdirectory(tests/fuzz)
   return()
 endif()
+
+# The layers above the core and the binaries need these too.
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(mujoco REQUIRED)
 
 # stablebc::tasks: the paper's four experiments (environments, experts, the
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their

@@ -11,7 +11,7 @@ function(stablebc_project_target target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
   if(STABLEBC_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=${STABLEBC_SANITIZE} -fno-omit-frame-pointer
-                                             -fno-sanitize-recover=all -g)
+                                             -fno-sanitize-recover=all)
     get_target_property(type ${target} TYPE)
     if(type STREQUAL "EXECUTABLE")
       target_link_options(${target} PRIVATE -fsanitize=${STABLEBC_SANITIZE})

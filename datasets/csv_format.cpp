@@ -39,11 +39,12 @@ std::vector<std::string> split_fields(const std::string& line) {
 // message) shown as \xNN, and at most 40 characters of a long one.
 std::string shown(const std::string& field) {
   std::string out;
-  for (size_t i = 0; i < field.size() && out.size() < 40; ++i) {
+  size_t i = 0;
+  for (; i < field.size() && out.size() < 40; ++i) {
     const auto c = static_cast<unsigned char>(field[i]);
     out += c < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", c) : std::string(1, field[i]);
   }
-  if (out.size() >= 40 && field.size() > 40) out += fmt::format("... ({} characters)", field.size());
+  if (i < field.size()) out += fmt::format("... ({} characters)", field.size());
   return out;
 }
 
@@ -121,10 +122,10 @@ Layout map_header(const std::string& path, int line, const std::vector<std::stri
     const auto it = where.find(name);
     if (it == where.end()) {
       std::string listed;
-      for (size_t c = 0; c < names.size() && c < 12; ++c) listed += (c ? ", " : "") + names[c];
+      for (size_t c = 0; c < names.size() && c < 12; ++c) listed += (c ? ", " : "") + shown(names[c]);
       if (names.size() > 12) listed += ", ...";
       throw_input_error(path, line, 0,
-                        "no column '" + name + "' in the header (it has: " + listed + ")");
+                        "no column '" + shown(name) + "' in the header (it has: " + listed + ")");
     }
     return it->second;
   };
@@ -144,8 +145,9 @@ double parse_number(const std::string& path, int line, int column, const std::st
   const double v = std::strtod(field.c_str(), &end);
   if (end != field.c_str() + field.size())
     throw_input_error(path, line, column, "'" + shown(field) + "' is not a number");
-  // ERANGE also flags a subnormal result such as 1e-320, which is a fine value.
-  if (!std::isfinite(v) || (errno == ERANGE && std::fabs(v) == HUGE_VAL))
+  // Only overflow is an error: strtod's ERANGE also flags a subnormal such as
+  // 1e-320, which is a fine value.
+  if (!std::isfinite(v))
     throw_input_error(path, line, column, "value '" + shown(field) + "' is not finite");
   return v;
 }

@@ -109,7 +109,7 @@ ExportedPolicy::ExportedPolicy(const std::string& path) : path_(path) {
     info_.algorithm = module_->attr("algorithm").toStringRef();
     info_.dynamics = module_->attr("dynamics").toStringRef();
     info_.task = module_->attr("task").toStringRef();
-  } catch (const c10::Error&) {
+  } catch (const std::exception&) {  // c10::Error, or jit's ObjectAttributeError
     throw InputError(path + ": TorchScript module lacks the policy attributes "
                             "(nx, ny, nu, algorithm, dynamics, task); was it exported by stablebc?");
   }

@@ -6,19 +6,23 @@
 # so that the normal test suite replays them (test_fuzz_regressions.cpp).
 #   sh scripts/fuzz.sh [SECONDS] [TARGET ...]
 #   targets: csv_loader rows_json_importer policy_loader checkpoint_loader
+# STABLEBC_FUZZ_NO_BUILD=1 skips the build (a second instance running other
+# targets on the other core).
 set -eu
 cd "$(dirname "$0")/.."
 seconds=${1:-600}
 [ $# -gt 0 ] && shift
 targets=${*:-"csv_loader rows_json_importer policy_loader checkpoint_loader"}
-CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Release -DSTABLEBC_FUZZ=ON
-for t in $targets; do cmake --build build-fuzz -j 2 --target "fuzz_$t"; done
+if [ -z "${STABLEBC_FUZZ_NO_BUILD:-}" ]; then
+  CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Release -DSTABLEBC_FUZZ=ON
+  for t in $targets; do cmake --build build-fuzz -j 2 --target "fuzz_$t"; done
+fi
 for t in $targets; do
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/artifacts/$t"
   cp -n tests/fuzz/corpus/"$t"/* "build-fuzz/corpus/$t/" 2>/dev/null || true
   echo "fuzz.sh: $t for ${seconds}s"
   ASAN_OPTIONS="detect_leaks=0:detect_odr_violation=0" UBSAN_OPTIONS="halt_on_error=1" \
-    "build-fuzz/fuzz_$t" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 \
+    "build-fuzz/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=4096 \
     -artifact_prefix="build-fuzz/artifacts/$t/" "build-fuzz/corpus/$t" \
     > "build-fuzz/$t.log" 2>&1 || echo "fuzz.sh: $t stopped with a finding (see build-fuzz/$t.log)"
   grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|stat::average_exec_per_sec|stat::new_units_added)' \

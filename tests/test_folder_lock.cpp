@@ -2,6 +2,7 @@
 // holder's pid, and the folder is free again once the holder is gone.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <optional>
@@ -43,16 +44,24 @@ TEST(FolderLock, AnotherProcessIsRefusedAndAKilledHolderFreesTheFolder) {
   EXPECT_EQ(WEXITSTATUS(status), 3);  // refused while we hold it
   mine.reset();
   // A holder killed without any cleanup: the kernel drops its lock.
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
   const pid_t holder = fork();
   if (holder == 0) {
     FolderLock held(folder, "killed");
+    const char one = 1;
+    if (write(ready[1], &one, 1) != 1) _exit(4);
     pause();
     _exit(0);
   }
-  usleep(200 * 1000);
+  char got = 0;
+  ASSERT_EQ(read(ready[0], &got, 1), 1);  // the child holds the lock now
+  EXPECT_THROW_WITH(FolderLock(folder, "while held"), InputError, "killed");
   kill(holder, SIGKILL);
   waitpid(holder, &status, 0);
   EXPECT_NO_THROW(FolderLock(folder, "after the kill"));
+  close(ready[0]);
+  close(ready[1]);
 }
 
 }  // namespace

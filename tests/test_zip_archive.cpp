@@ -50,10 +50,9 @@ models::Policy policy() {
   return p;
 }
 
-TEST(Checksum, Crc32AndContentHashOfKnownStrings) {
-  EXPECT_EQ(crc32("123456789"), 0xCBF43926u);  // the standard check value
-  EXPECT_EQ(crc32(""), 0u);
+TEST(Checksum, ContentHashOfKnownStrings) {
   EXPECT_EQ(content_hash(""), "cbf29ce484222325");  // the FNV-1a 64 offset basis
+  EXPECT_EQ(content_hash("a"), "af63dc4c8601ec8c");  // the published FNV-1a 64 test vector
   EXPECT_NE(content_hash("a"), content_hash("b"));
 }
 
@@ -123,6 +122,44 @@ TEST(FiniteWeights, StatesBeyondFloatRangeAreNamedNotPredicted) {
   auto s = torch::zeros({3, 4}, torch::kFloat64);
   s[1][0] = 1e39;
   EXPECT_THROW_WITH(loaded.forward(s), InputError, "row 2 column 1", "float32");
+}
+
+// A one-entry stored archive, built by hand, whose fields each test breaks.
+std::string tiny_archive(const std::string& name, const std::string& data, uint32_t crc) {
+  auto u16 = [](uint32_t v) { return std::string{static_cast<char>(v & 0xff), static_cast<char>(v >> 8 & 0xff)}; };
+  auto u32 = [&](uint32_t v) { return u16(v & 0xffff) + u16(v >> 16); };
+  const uint32_t n = static_cast<uint32_t>(name.size()), size = static_cast<uint32_t>(data.size());
+  std::string local = "PK\x03\x04" + u16(20) + u16(0) + u16(0) + u16(0) + u16(0) + u32(crc) + u32(size) +
+                      u32(size) + u16(n) + u16(0) + name + data;
+  std::string central = "PK\x01\x02" + u16(20) + u16(20) + u16(0) + u16(0) + u16(0) + u16(0) + u32(crc) +
+                        u32(size) + u32(size) + u16(n) + u16(0) + u16(0) + u16(0) + u16(0) + u32(0) +
+                        u32(0) + name;
+  std::string end = "PK\x05\x06" + u16(0) + u16(0) + u16(1) + u16(1) + u32(static_cast<uint32_t>(central.size())) +
+                    u32(static_cast<uint32_t>(local.size())) + u16(0);
+  return local + central + end;
+}
+
+TEST(ZipArchive, CraftedHeadersAreRefusedWithoutReadingOutOfBounds) {
+  const uint32_t crc = 0x3610a686;  // CRC-32 of "hello"
+  EXPECT_NO_THROW(verify_zip_bytes(tiny_archive("a", "hello", crc), "ok.zip"));
+  EXPECT_THROW_WITH(verify_zip_bytes(tiny_archive("a", "hello", crc ^ 1), "crc.zip"), InputError,
+                    "crc.zip", "entry 'a' fails its CRC-32 check");
+  std::string b = tiny_archive("a", "hello", crc);
+  std::string huge_size = b;
+  huge_size[22] = huge_size[23] = huge_size[24] = huge_size[25] = '\xff';  // local uncompressed size
+  const size_t central = b.find("PK\x01\x02");
+  for (int k = 20; k < 28; ++k) huge_size[central + k] = '\xff';  // central sizes: 4 GiB
+  EXPECT_THROW_WITH(verify_zip_bytes(huge_size, "huge.zip"), InputError, "huge.zip");
+  std::string bad_offset = b;
+  for (int k = 42; k < 46; ++k) bad_offset[central + k] = '\x7f';  // local header far past the end
+  EXPECT_THROW_WITH(verify_zip_bytes(bad_offset, "off.zip"), InputError, "off.zip", "no local header");
+  std::string long_name = b;
+  long_name[central + 28] = '\xff';  // a name running past the directory
+  EXPECT_THROW_WITH(verify_zip_bytes(long_name, "name.zip"), InputError, "name.zip", "out of bounds");
+  std::string deflated = b;
+  deflated[central + 10] = 8;  // claims deflate, holds "hello"
+  EXPECT_THROW_WITH(verify_zip_bytes(deflated, "def.zip"), InputError, "def.zip", "does not decompress");
+  EXPECT_THROW_WITH(verify_zip_bytes(b.substr(0, b.size() - 4), "cut.zip"), InputError, "cut.zip");
 }
 
 }  // namespace

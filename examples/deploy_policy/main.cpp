@@ -59,15 +59,18 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // torch::jit::load does not compare the archive's CRC-32s with its data; a
+  // program that can link StableBC loads through stablebc::models::ExportedPolicy,
+  // which does. This one shows the LibTorch-only path.
   torch::jit::Module policy;
+  int64_t nx = 0, ny = 0, nu = 0;
   try {
     policy = torch::jit::load(path);
+    nx = policy.attr("nx").toInt(), ny = policy.attr("ny").toInt(), nu = policy.attr("nu").toInt();
   } catch (const std::exception&) {
-    std::cerr << "deploy_policy: " << path << ": cannot load it as a TorchScript policy\n";
+    std::cerr << "deploy_policy: " << path << ": not a policy exported by stablebc\n";
     return 1;
   }
-  const int64_t nx = policy.attr("nx").toInt(), ny = policy.attr("ny").toInt();
-  const int64_t nu = policy.attr("nu").toInt();
   if (nx != 2 || ny != 2 || nu != 2) {
     std::cerr << "deploy_policy: " << path << " has nx=" << nx << ", ny=" << ny << ", nu=" << nu
               << "; this plant needs 2, 2, 2 (position, goal -> velocity)\n";

@@ -32,7 +32,9 @@ CLI::Validator number_check(bool allow_zero) {
           const long long v = std::strtoll(value.c_str(), nullptr, 10);
           if (errno == ERANGE)
             return "expected " + what + " of at most 9223372036854775807, got " + value;
-          return (allow_zero ? v >= 0 : v > 0) ? std::string() : "expected " + what + ", got " + value;
+          if (!(allow_zero ? v >= 0 : v > 0)) return "expected " + what + ", got " + value;
+          value = std::to_string(v);  // CLI11 reads "010" as octal 8; it means 10
+          return std::string();
         }
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
@@ -49,8 +51,10 @@ CLI::Validator seed_check() {
         const std::string what = "expected an integer from 0 to 18446744073709551615, got " + value;
         if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos) return what;
         errno = 0;
-        std::strtoull(value.c_str(), nullptr, 10);
-        return errno == ERANGE ? what : std::string();
+        const unsigned long long v = std::strtoull(value.c_str(), nullptr, 10);
+        if (errno == ERANGE) return what;
+        value = std::to_string(v);  // decimal, whatever CLI11 would make of a leading 0
+        return std::string();
       },
       "SEED");
 }

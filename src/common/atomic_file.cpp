@@ -56,8 +56,9 @@ void write_bytes_atomically(const std::string& path, const std::string& bytes) {
       done += static_cast<size_t>(n);
     }
     // fsync: a rename that survives a power cut must not point at lost data.
-    if (::fsync(fd) != 0 || ::close(fd) != 0)
-      throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
+    int err = ::fsync(fd) != 0 ? errno : 0;
+    if (::close(fd) != 0 && err == 0) err = errno;
+    if (err != 0) throw InputError(path + ": write failed (" + std::strerror(err) + ")");
   });
 }
 

@@ -8,7 +8,6 @@
 #include <iterator>
 #include <system_error>
 
-#include "stablebc/common/checksum.h"
 #include "stablebc/common/error.h"
 
 namespace stablebc {
@@ -28,16 +27,23 @@ uint32_t read_u16(const std::string& b, size_t at) {
 
 uint32_t read_u32(const std::string& b, size_t at) { return read_u16(b, at) | read_u16(b, at + 2) << 16; }
 
+// An entry name from the file as it may appear in a message.
+std::string printable(const std::string& name) {
+  std::string out;
+  for (const char c : name.substr(0, 80)) out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  return out;
+}
+
 [[noreturn]] void corrupt(const std::string& name, const std::string& what) {
   throw InputError(name + ": is corrupted or truncated (" + what + ")");
 }
 
-constexpr uint64_t kMaxEntryBytes = uint64_t{1} << 32;  // what a non-zip64 size field can say
-
 // Raw deflate data (zip method 8) to its `size` bytes; false if it does not
 // inflate to exactly that.
 bool inflate_entry(std::string_view in, uint64_t size, std::string& out) {
-  if (size > kMaxEntryBytes) return false;
+  // Deflate expands by at most 1032:1, so a larger claimed size is a lie that
+  // would only make us allocate it.
+  if (size > 1032 * static_cast<uint64_t>(in.size()) + 64) return false;
   out.assign(static_cast<size_t>(size), '\0');
   z_stream z{};
   if (inflateInit2(&z, -MAX_WBITS) != Z_OK) return false;
@@ -83,7 +89,7 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
                  comment_len = read_u16(b, at + 32);
     const uint64_t local = read_u32(b, at + 42);
     if (at + kCentralHeaderSize + name_len > eocd) corrupt(name, "entry name out of bounds");
-    const std::string entry = b.substr(at + kCentralHeaderSize, name_len);
+    const std::string entry = printable(b.substr(at + kCentralHeaderSize, name_len));
     at += kCentralHeaderSize + name_len + extra_len + comment_len;
 
     if (local + kLocalHeaderSize > b.size() || read_u32(b, local) != kLocalHeader)
@@ -100,7 +106,8 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
     } else {
       corrupt(name, "entry '" + entry + "' uses compression method " + std::to_string(method));
     }
-    if (crc32(method == 0 ? stored : std::string_view(inflated)) != crc)
+    const std::string_view bytes = method == 0 ? stored : std::string_view(inflated);
+    if (::crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())) != crc)
       corrupt(name, "entry '" + entry + "' fails its CRC-32 check");
   }
 }

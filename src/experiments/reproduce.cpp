@@ -41,6 +41,15 @@ uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of a combined with b
   return z ^ (z >> 31);
 }
 
+// Only an empty or missing folder, or one this tool made, can be --out.
+void refuse_foreign_folder(const std::string& dir) {
+  if (!fs::exists(dir) || fs::exists(dir + "/experiment.json")) return;
+  if (!fs::is_directory(dir)) throw InputError(dir + " is a file; --out takes a folder");
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename() != FolderLock::kFileName)
+      throw InputError(dir + " exists and is not a stablebc results folder; choose another --out");
+}
+
 // The folder belongs to one task and one set of run-defining settings: a
 // finished record is only reused by a reproduction that would have made it.
 void claim_folder(const ReproduceOptions& o, const std::string& task) {
@@ -67,12 +76,7 @@ void claim_folder(const ReproduceOptions& o, const std::string& task) {
                                      settings.at(key).dump()));
     return;
   }
-  bool empty = true;
-  for (const auto& entry : fs::directory_iterator(o.out_dir))
-    empty = empty && entry.path().filename() == FolderLock::kFileName;
-  if (!empty)
-    throw InputError(o.out_dir + " exists and is not a stablebc results folder; choose another --out");
-  ensure_directory(o.out_dir);
+  refuse_foreign_folder(o.out_dir);  // again, now that we hold the lock
   write_text_atomically(marker, settings.dump(2) + "\n");
 }
 
@@ -259,6 +263,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   if (o.reps > kMaxRuns || static_cast<int64_t>(o.demos.size() * o.algorithms.size()) * o.reps > kMaxRuns)
     throw UsageError(fmt::format("reproduce: --reps {} with {} demo counts and {} algorithms is more "
                                  "than {} runs", o.reps, o.demos.size(), o.algorithms.size(), kMaxRuns));
+  refuse_foreign_folder(o.out_dir);  // before the lock, which would leave a file in it
   const FolderLock owner(o.out_dir, "stablebc reproduce --task " + task.name());
   claim_folder(o, task.name());
 

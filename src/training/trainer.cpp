@@ -161,7 +161,7 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
     const std::string bad = models::first_non_finite(models::named_weights(*policy_));
     if (!bad.empty())
       throw TrainingDiverged(fmt::format(
-          "[{}] weight '{}' became NaN or infinite in epoch {} (the last step's loss was {:.5g}); "
+          "[{}] weight '{}' became NaN or infinite in epoch {} (its mean loss was {:.5g}); "
           "try a smaller learning rate or lambda",
           options_.label, bad, epoch, sums[0] / static_cast<double>(batches.size())));
     EpochRecord rec;
