@@ -20,12 +20,20 @@ constexpr uint32_t kEndOfCentral = 0x06054b50;
 constexpr size_t kLocalHeaderSize = 30;
 constexpr size_t kCentralHeaderSize = 46;
 constexpr size_t kEndOfCentralSize = 22;
+constexpr uint32_t kZip64End = 0x06064b50;
+constexpr uint32_t kZip64Locator = 0x07064b50;
+constexpr size_t kZip64LocatorSize = 20;
+constexpr size_t kZip64EndMinSize = 56;
 
 uint32_t read_u16(const std::string& b, size_t at) {
   return static_cast<uint8_t>(b[at]) | static_cast<uint32_t>(static_cast<uint8_t>(b[at + 1])) << 8;
 }
 
 uint32_t read_u32(const std::string& b, size_t at) { return read_u16(b, at) | read_u16(b, at + 2) << 16; }
+
+uint64_t read_u64(const std::string& b, size_t at) {
+  return read_u32(b, at) | static_cast<uint64_t>(read_u32(b, at + 4)) << 32;
+}
 
 // An entry name from the file as it may appear in a message.
 std::string printable(const std::string& name) {
@@ -76,7 +84,21 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
   const uint32_t entries = read_u16(b, eocd + 10);
   const uint64_t dir_size = read_u32(b, eocd + 12), dir_offset = read_u32(b, eocd + 16);
   if (entries == 0xFFFF || dir_offset == 0xFFFFFFFFu) corrupt(name, "zip64 archives are not checked");
-  if (dir_offset + dir_size > eocd) corrupt(name, "central directory out of bounds");
+  // One consistent end: the directory right before the end record, the
+  // comment right after it, at least one entry. Otherwise a stray "PK\5\6" in
+  // the data could pose as an empty directory and hide every entry from this
+  // check while LibTorch's reader found the real one (found by fuzzing).
+  // LibTorch's writer puts a zip64 end record and its locator between the two.
+  const uint64_t dir_end = dir_offset + dir_size;
+  bool adjacent = dir_end == eocd;
+  if (!adjacent && eocd >= kZip64LocatorSize && dir_end + kZip64EndMinSize <= eocd &&
+      read_u32(b, eocd - kZip64LocatorSize) == kZip64Locator && read_u32(b, dir_end) == kZip64End) {
+    const uint64_t record_offset = read_u64(b, eocd - kZip64LocatorSize + 8);
+    const uint64_t record_size = read_u64(b, dir_end + 4);
+    adjacent = record_offset == dir_end && dir_end + 12 + record_size == eocd - kZip64LocatorSize;
+  }
+  if (entries == 0 || !adjacent || eocd + kEndOfCentralSize + read_u16(b, eocd + 20) != b.size())
+    corrupt(name, "the end of central directory does not match the file");
 
   size_t at = dir_offset;
   for (uint32_t e = 0; e < entries; ++e) {
@@ -88,13 +110,26 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
     const size_t name_len = read_u16(b, at + 28), extra_len = read_u16(b, at + 30),
                  comment_len = read_u16(b, at + 32);
     const uint64_t local = read_u32(b, at + 42);
+    // A directory entry (MS-DOS attribute 0x10) reads as empty in miniz, so a
+    // flipped attribute bit would hand LibTorch an empty file (found by fuzzing).
+    const bool directory = (read_u32(b, at + 38) & 0x10u) != 0;
     if (at + kCentralHeaderSize + name_len > eocd) corrupt(name, "entry name out of bounds");
-    const std::string entry = printable(b.substr(at + kCentralHeaderSize, name_len));
+    const size_t at_name = at + kCentralHeaderSize;
+    const std::string entry = printable(b.substr(at_name, name_len));
     at += kCentralHeaderSize + name_len + extra_len + comment_len;
+    if (directory || (!entry.empty() && entry.back() == '/'))
+      corrupt(name, "entry '" + entry + "' is marked as a directory");
 
     if (local + kLocalHeaderSize > b.size() || read_u32(b, local) != kLocalHeader)
       corrupt(name, "entry '" + entry + "' has no local header");
-    const uint64_t data = local + kLocalHeaderSize + read_u16(b, local + 26) + read_u16(b, local + 28);
+    // The local header must name the same entry: LibTorch finds entries by the
+    // central directory's name but reads the local one, and a mismatch (one
+    // mutated byte, found by fuzzing) made it terminate inside its unpickler.
+    const size_t local_name_len = read_u16(b, local + 26);
+    if (local + kLocalHeaderSize + local_name_len > b.size() || local_name_len != name_len ||
+        b.compare(local + kLocalHeaderSize, name_len, b, at_name, name_len) != 0)
+      corrupt(name, "entry '" + entry + "' is named differently in its local header");
+    const uint64_t data = local + kLocalHeaderSize + local_name_len + read_u16(b, local + 28);
     if (data + csize > b.size()) corrupt(name, "entry '" + entry + "' extends past the end of the file");
     const std::string_view stored = std::string_view(b).substr(data, csize);
     std::string inflated;
