@@ -131,8 +131,11 @@ target_link_libraries(stablebc PRIVATE stablebc::experiments fmt::fmt nlohmann_j
 target_include_directories(stablebc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Where the shipped reference data (the paper's published curves) lives in
 # this tree; an installed binary finds its own copy (cli/cli_support.h).
+file(RELATIVE_PATH STABLEBC_REFERENCE_FROM_BINDIR ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/stablebc/reference)
 target_compile_definitions(stablebc PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-                                           STABLEBC_VERSION="${PROJECT_VERSION}")
+                                           STABLEBC_VERSION="${PROJECT_VERSION}"
+                                           STABLEBC_REFERENCE_FROM_BINDIR="${STABLEBC_REFERENCE_FROM_BINDIR}")
 stablebc_project_target(stablebc)
 
 install(TARGETS stablebc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

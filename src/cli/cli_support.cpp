@@ -101,7 +101,7 @@ std::string reference_data_dir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "stablebc" / "reference";
+    const fs::path installed = exe.parent_path() / STABLEBC_REFERENCE_FROM_BINDIR;
     if (fs::is_directory(installed, ec)) return installed.string();
   }
   return std::string(STABLEBC_SOURCE_DIR) + "/datasets/reference";
