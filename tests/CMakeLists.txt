@@ -24,6 +24,7 @@ add_executable(stablebc_tests
   test_atomic_file.cpp
   test_folder_lock.cpp
   test_fuzz_regressions.cpp
+  test_gnuplot.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX

@@ -22,3 +22,11 @@ expect_usage_error(18446744073709551616 train --data x.csv --seed 18446744073709
 expect_usage_error(99999999999999999999 reproduce --reps 99999999999999999999)
 expect_usage_error(2000000 reproduce --reps 2000000)
 expect_usage_error(1e400 train --data x.csv --lr 1e400)
+
+# predict never writes over its own input.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/own_input.csv "x0,x1,y0,y1\n1,2,3,4\n")
+execute_process(COMMAND ${STABLEBC} predict --policy missing.pt --data own_input.csv --out ./own_input.csv
+                WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "is the --data file")
+  message(FATAL_ERROR "predict --out onto its --data: expected exit 2 naming it, got ${rc}: ${err}")
+endif()

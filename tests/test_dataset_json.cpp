@@ -53,5 +53,16 @@ TEST(RowsJson, ErrorsNameFileAndRow) {
   EXPECT_THROW_WITH(load_rows_json(dir.file("missing.json"), {1, 1, 1, 0}), InputError, "missing.json");
 }
 
+TEST(RowsJson, ADirectoryAndANumberBeyondDoubleNameTheFile) {
+  stablebc::testing::TempDir dir;
+  RowsJsonLayout layout;
+  layout.nx = 1;
+  layout.nu = 1;
+  EXPECT_THROW_WITH(load_rows_json(dir.path(), layout), InputError, "is a directory");
+  stablebc::testing::write_file(dir.file("big.json"), "[[1e400, 1]]");
+  EXPECT_THROW_WITH(load_rows_json(dir.file("big.json"), layout), InputError, "big.json",
+                    "out of range");
+}
+
 }  // namespace
 }  // namespace stablebc::datasets

@@ -162,5 +162,14 @@ TEST(ZipArchive, CraftedHeadersAreRefusedWithoutReadingOutOfBounds) {
   EXPECT_THROW_WITH(verify_zip_bytes(b.substr(0, b.size() - 4), "cut.zip"), InputError, "cut.zip");
 }
 
+TEST(ZipArchive, ACheckpointGivenAsAPolicyIsNamed) {
+  TempDir dir;
+  auto p = policy();
+  torch::optim::Adam adam(p->parameters(), torch::optim::AdamOptions(1e-3));
+  training::save_checkpoint(dir.file("checkpoint.pt"), "print", p, adam, {1, {}});
+  EXPECT_THROW_WITH(models::ExportedPolicy(dir.file("checkpoint.pt")), InputError, "checkpoint.pt",
+                    "lacks the policy attributes");
+}
+
 }  // namespace
 }  // namespace stablebc
