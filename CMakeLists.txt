@@ -72,8 +72,9 @@ find_package(mujoco REQUIRED)
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their
 # evaluations report. Adds OpenCV, MuJoCo and OpenMP.
 stablebc_add_library(tasks
-  HEADER_DIRS src/envs src/experts src/vision src/augment src/tasks src/stats src/plot
+  HEADER_DIRS src/envs src/experts src/vision src/augment src/algorithms src/tasks src/stats src/plot
   SOURCES
+    src/envs/boltzmann_choice.cpp
     src/envs/intersection.cpp
     src/envs/quadrotor_room.cpp
     src/envs/point_mass.cpp
@@ -81,11 +82,20 @@ stablebc_add_library(tasks
     src/envs/air_hockey_camera.cpp
     src/envs/air_hockey_game.cpp
     src/vision/puck_tracker.cpp
-    src/experts/boltzmann_expert.cpp
+    src/experts/intersection_expert.cpp
     src/experts/mppi.cpp
     src/experts/air_hockey_player.cpp
     src/augment/ccil.cpp
     src/augment/ccil_learned.cpp
+    src/algorithms/registry.cpp
+    src/algorithms/bc.cpp
+    src/algorithms/stable_bc.cpp
+    src/algorithms/stable_bc_no_a2.cpp
+    src/algorithms/ccil.cpp
+    src/algorithms/ccil_stable_bc.cpp
+    src/algorithms/ccil_learned.cpp
+    src/algorithms/ccil_learned_stable_bc.cpp
+    src/algorithms/dart.cpp
     src/tasks/task.cpp
     src/tasks/intersection_task.cpp
     src/tasks/quadrotor_flights.cpp
@@ -107,6 +117,7 @@ stablebc_add_library(experiments
   HEADER_DIRS src/experiments
   SOURCES
     src/experiments/run_record.cpp
+    src/experiments/data_plan.cpp
     src/experiments/reproduce.cpp
     src/experiments/summary_report.cpp)
 target_link_libraries(stablebc_experiments

@@ -11,7 +11,6 @@
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
-#include "stablebc/tasks/air_hockey_task.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {
@@ -38,13 +37,13 @@ void run_eval(const EvalArgs& a) {
   }
   auto options = a.eval;
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
-  const auto* hockey = dynamic_cast<const tasks::AirHockeyTask*>(task.get());
-  if (a.player > 0 && !hockey) throw UsageError("--player is for --task air_hockey (its simulated players)");
+  const auto* subjects = task->subject_recordings();
+  if (a.player > 0 && !subjects) throw UsageError("--player is for --task air_hockey (its simulated players)");
   if (a.player > 0 && !a.policy.empty()) throw UsageError("give --policy or --player, not both");
   if (a.player == 0 && a.policy.empty()) throw UsageError("--policy is required (air_hockey: or --player K)");
   std::unique_ptr<models::ExportedPolicy> policy;
   if (a.player == 0) policy = std::make_unique<models::ExportedPolicy>(a.policy);
-  const auto r = policy ? task->evaluate(*policy, options) : hockey->evaluate_player(a.player - 1, options);
+  const auto r = policy ? task->evaluate(*policy, options) : subjects->evaluate_subject(a.player - 1, options);
   if (a.json) {
     nlohmann::json j = {{"task", task->name()},   {"policy", a.policy},
                         {"algorithm", policy ? policy->info().algorithm : fmt::format("player {}", a.player)},

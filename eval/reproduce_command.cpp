@@ -32,10 +32,10 @@ void run_reproduce(ReproduceArgs a) {
   if (!a.algs.empty()) {
     std::stringstream in(a.algs);
     std::string alg;
-    while (std::getline(in, alg, ',')) o.algorithms.push_back(tasks::resolve_ccil_variant(alg, a.ccil_dynamics));
+    while (std::getline(in, alg, ',')) o.algorithms.push_back(algorithms::with_ccil_dynamics(alg, a.ccil_dynamics));
   } else if (a.ccil_dynamics != "known") {
     for (const auto& alg : task->default_algorithms())
-      o.algorithms.push_back(tasks::resolve_ccil_variant(alg, a.ccil_dynamics));
+      o.algorithms.push_back(algorithms::with_ccil_dynamics(alg, a.ccil_dynamics));
   }
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
   if (o.paper_curve.empty() && task->name() == "intersection")

@@ -21,7 +21,7 @@ using stablebc::testing::TempDir;
 
 TEST(AirHockeyTask, RecordsTwentyRowsASecondOneEpisodePerRally) {
   const tasks::AirHockeyTask task;
-  const auto data = task.collect_player(3, 20, 7, nullptr);
+  const auto data = task.record_subject(3, 20, 7, nullptr);
   ASSERT_EQ(data.size(), 400);
   EXPECT_EQ(data.nx(), 2);
   EXPECT_EQ(data.ny(), 4);
@@ -34,15 +34,15 @@ TEST(AirHockeyTask, RecordsTwentyRowsASecondOneEpisodePerRally) {
       EXPECT_DOUBLE_EQ(data.y[r][3].item<double>(), data.y[r - 1][1].item<double>());
     }
   // Same seed, same recording; another player, another one.
-  const auto again = task.collect_player(3, 20, 7, nullptr);
+  const auto again = task.record_subject(3, 20, 7, nullptr);
   EXPECT_TRUE(torch::equal(data.u, again.u));
-  EXPECT_FALSE(torch::equal(data.u, task.collect_player(4, 20, 7, nullptr).u));
-  EXPECT_THROW_WITH(task.collect_player(10, 5, 7, nullptr), UsageError, "players 1..10", "11");
+  EXPECT_FALSE(torch::equal(data.u, task.record_subject(4, 20, 7, nullptr).u));
+  EXPECT_THROW_WITH(task.record_subject(10, 5, 7, nullptr), UsageError, "players 1..10", "11");
 }
 
 TEST(AirHockeyTask, DrawsSecondsOfRowsAndNamesTheShortfall) {
   const tasks::AirHockeyTask task;
-  const auto data = task.collect_player(0, 30, 1, nullptr);
+  const auto data = task.record_subject(0, 30, 1, nullptr);
   const auto part = task.take_amount(data, 15, 9, "p1.csv");
   EXPECT_EQ(part.size(), 300);
   EXPECT_TRUE(torch::equal(part.x, task.take_amount(data, 15, 9, "p1.csv").x));
@@ -56,7 +56,7 @@ TEST(AirHockeyTask, DrawsSecondsOfRowsAndNamesTheShortfall) {
 
 TEST(AirHockeyTask, PixelsOutsideTheImageAreNamed) {
   const tasks::AirHockeyTask task;
-  auto data = task.collect_player(0, 2, 1, nullptr);
+  auto data = task.record_subject(0, 2, 1, nullptr);
   data.y.index_put_({5, 1}, 900.0);
   EXPECT_THROW_WITH(task.validate_data(data, "d.csv"), InputError, "d.csv", "row 6", "y1", "900",
                     "385x203");
@@ -101,10 +101,10 @@ TEST(AirHockeyTask, PlayersCanBeScoredLikePolicies) {
   tasks::EvalOptions o;
   o.rollouts = 4;
   o.seed = 2;
-  const auto r = task.evaluate_player(7, o);
+  const auto r = task.evaluate_subject(7, o);
   ASSERT_EQ(r.scores.size(), 4u);
   EXPECT_GT(r.mean, 1.0);  // the demonstrators keep rallies going in the test protocol too
-  EXPECT_THROW_WITH(task.evaluate_player(-1, o), UsageError, "players 1..10", "got 0");
+  EXPECT_THROW_WITH(task.evaluate_subject(-1, o), UsageError, "players 1..10", "got 0");
 }
 
 TEST(AirHockeyTask, ReproducesPerPlayerAndPooledAmountsWithTheAnova) {

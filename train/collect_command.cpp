@@ -12,8 +12,6 @@
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
 #include "stablebc/tasks/task.h"
-#include "stablebc/tasks/air_hockey_task.h"
-#include "stablebc/tasks/visual_task.h"
 
 namespace stablebc::cli {
 namespace {
@@ -28,20 +26,20 @@ struct CollectArgs {
 
 void run_collect(const CollectArgs& a) {
   const auto task = tasks::make_task(a.task);
-  const auto* visual = dynamic_cast<const tasks::VisualTask*>(task.get());
-  if (!a.contact_sheet.empty() && !visual)  // before any work is done or written
+  const auto* preview = task->data_preview();
+  if (!a.contact_sheet.empty() && !preview)  // before any work is done or written
     throw UsageError("--contact-sheet is for --task visual (its goal images)");
-  const auto* hockey = dynamic_cast<const tasks::AirHockeyTask*>(task.get());
-  if ((a.player > 0 || a.seconds > 0) && !hockey)
+  const auto* subjects = task->subject_recordings();
+  if ((a.player > 0 || a.seconds > 0) && !subjects)
     throw UsageError("--player and --seconds are for --task air_hockey (its players' recordings)");
   const auto start = std::chrono::steady_clock::now();
-  const auto data = hockey ? hockey->collect_player(std::max<int64_t>(a.player, 1) - 1,
-                                                    a.seconds > 0 ? a.seconds : hockey->config().recording_seconds,
-                                                    a.seed, &std::cout)
-                           : task->collect(a.demos, a.seed, &std::cout);
+  const auto data = subjects ? subjects->record_subject(std::max<int64_t>(a.player, 1) - 1,
+                                                        a.seconds > 0 ? a.seconds : subjects->recording_amount(),
+                                                        a.seed, &std::cout)
+                             : task->collect(a.demos, a.seed, &std::cout);
   datasets::save_csv(data, a.out);
   if (!a.contact_sheet.empty()) {
-    visual->write_contact_sheet(data, a.contact_sheet);
+    preview->write_preview(data, a.contact_sheet);
     std::cout << "wrote " << a.contact_sheet << "\n";
   }
   std::cout << fmt::format("{}: {} episodes, {} rows -> {} ({:.1f} s)\n", task->name(), data.num_episodes(),

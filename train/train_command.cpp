@@ -1,17 +1,21 @@
 // `stablebc train`: train a policy on a dataset file and write a deployable
 // TorchScript policy, a checkpoint, the resolved config and the loss curve.
-// With --task, the task's policy and training settings apply and any flag
-// given on the command line overrides them.
+// With --task, the task's policy and training settings apply; --config FILE
+// (a run's config.json) goes over them, and any flag given on the command
+// line over both.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "stablebc/datasets/csv_format.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/tasks/task.h"
 #include "stablebc/training/train_run.h"
@@ -19,35 +23,85 @@
 namespace stablebc::cli {
 namespace {
 
+// The generic settings (no --task): the library's defaults, named once in
+// training/train_run.h and training/trainer.h.
+const training::TrainRunConfig& generic_defaults() {
+  static const training::TrainRunConfig c;
+  return c;
+}
+
+std::string join(const std::vector<int64_t>& v) {
+  std::string s;
+  for (auto x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
+  return s;
+}
+
 struct TrainArgs {
-  std::string task, data, out = "results/train", autoencoder;
-  std::string alg = "bc", dynamics = "single_integrator", ccil_dynamics = "known";
-  std::string hidden = "64,64", activation = "relu", normalization = "data", reduction = "sum";
-  bool model_based = false, resume = false;
-  double lambda1 = 0.1, lambda2 = 10.0, lr = 1e-4, weight_decay = 0.0, val_fraction = 0.0;
-  int64_t epochs = 4000, batch_size = 0, log_every = 100, checkpoint_every = 0, demos = 0, seconds = 0;
-  uint64_t seed = 0;
+  std::string task, data, out = "results/train", autoencoder, config;
+  std::string alg = "bc", dynamics = generic_defaults().dynamics, ccil_dynamics = "known";
+  std::string hidden = join(generic_defaults().hidden);
+  std::string activation = models::to_string(generic_defaults().activation);
+  std::string normalization = training::to_string(generic_defaults().normalization);
+  std::string reduction = loss::to_string(generic_defaults().trainer.loss.eigen.reduction);
+  bool model_based = generic_defaults().model_based, resume = false;
+  double lambda1 = generic_defaults().trainer.loss.lambda_a2, lambda2 = generic_defaults().trainer.loss.lambda_eig;
+  double lr = generic_defaults().trainer.lr, weight_decay = generic_defaults().trainer.weight_decay;
+  double val_fraction = generic_defaults().val_fraction;
+  int64_t epochs = generic_defaults().trainer.epochs, batch_size = generic_defaults().trainer.batch_size;
+  int64_t log_every = generic_defaults().trainer.log_every;
+  int64_t checkpoint_every = generic_defaults().trainer.checkpoint_every, demos = 0, seconds = 0;
+  uint64_t seed = generic_defaults().seed;
   std::map<std::string, CLI::Option*> flags;  // to tell given flags from defaults
   bool given(const std::string& name) const { return flags.at(name)->count() > 0; }
 };
 
-training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task) {
+// A --config file: its text, and the task and algorithm it names.
+struct ConfigFile {
+  std::string text, task, algorithm;
+};
+
+ConfigFile read_config(const std::string& path) {
+  ConfigFile f;
+  f.text = read_text_file(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f.text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: not JSON ({})", path, e.what()));
+  }
+  if (!j.is_object()) throw InputError(path + ": expected a JSON object of settings");
+  if (j.contains("task") && j["task"].is_string()) f.task = j["task"].get<std::string>();
+  if (j.contains("algorithm") && j["algorithm"].is_string()) f.algorithm = j["algorithm"].get<std::string>();
+  return f;
+}
+
+// Settings in three layers: the task's defaults (or the library's) for the
+// algorithm, then the --config file, then the flags given on the command line.
+training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, const std::string& alg,
+                                 const ConfigFile* file) {
   training::TrainRunConfig c;
   if (task) {
-    task->check_algorithm(a.alg);
-    c = task->train_config(a.alg);
+    c = task->train_config(alg);
   } else {
-    if (a.alg != "bc" && a.alg != "stable_bc")
-      throw UsageError("--alg " + a.alg + " needs a --task (without one: bc or stable_bc)");
-    c.algorithm = a.alg;
+    if (alg != "bc" && alg != "stable_bc")
+      throw UsageError("--alg " + alg + " needs a --task (without one: bc or stable_bc)");
+    c.algorithm = alg;
   }
-  // Without a task every default applies; with one, only what the user gave.
-  auto use = [&](const char* name) { return !task || a.given(name); };
+  if (file) {
+    training::apply_config_json(c, file->text, a.config);
+    if (a.given("--alg") && task) task->algorithm(alg).configure(c);  // the flag's algorithm over the file's
+    else if (a.given("--alg")) c.algorithm = alg, c.algorithm_label.clear();
+  }
+  // Without a task or a file every default applies; otherwise only what the user gave.
+  auto use = [&](const char* name) { return (!task && !file) || a.given(name); };
   if (use("--dynamics")) c.dynamics = a.dynamics;
   if (use("--model-based")) c.model_based = a.model_based;
   if (use("--hidden")) c.hidden = parse_int_list(a.hidden, "--hidden");
   if (use("--activation")) c.activation = models::parse_activation(a.activation);
-  if (use("--normalize")) c.normalization = training::parse_normalization(a.normalization);
+  if (use("--normalize")) {
+    c.normalization = training::parse_normalization(a.normalization);
+    if (file || task) c.input_mean.clear(), c.input_std.clear();
+  }
   if (use("--reduction")) c.trainer.loss.eigen.reduction = loss::parse_reduction(a.reduction);
   if (use("--lambda1")) c.trainer.loss.lambda_a2 = a.lambda1;
   if (use("--lambda2")) c.trainer.loss.lambda_eig = a.lambda2;
@@ -58,30 +112,43 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task) {
   if (use("--log-every")) c.trainer.log_every = a.log_every;
   if (use("--checkpoint-every")) c.trainer.checkpoint_every = a.checkpoint_every;
   if (use("--val-fraction")) c.val_fraction = a.val_fraction;
-  c.seed = a.seed;
+  if (use("--seed")) c.seed = a.seed;
   c.resume = a.resume;
   c.out_dir = a.out;
   return c;
 }
 
 void run_train(TrainArgs a) {
-  a.alg = tasks::resolve_ccil_variant(a.alg, a.ccil_dynamics);
-  const auto task = a.task.empty() ? nullptr : tasks::make_task(a.task);
-  auto config = resolve(a, task.get());
+  std::unique_ptr<ConfigFile> file;
+  if (!a.config.empty()) file = std::make_unique<ConfigFile>(read_config(a.config));
+  std::string task_name = a.task;
+  if (file && !file->task.empty() && file->task != "generic") {
+    if (!a.task.empty() && a.task != file->task)
+      throw UsageError(fmt::format("--task {} contradicts {}, which is for task '{}'", a.task, a.config, file->task));
+    task_name = file->task;
+  }
+  std::string alg = a.alg;
+  if (file && !a.given("--alg") && !file->algorithm.empty()) alg = file->algorithm;
+  alg = algorithms::with_ccil_dynamics(alg, a.ccil_dynamics);
+  const auto task = task_name.empty() ? nullptr : tasks::make_task(task_name);
+  auto config = resolve(a, task.get(), alg, file.get());
   if (!a.autoencoder.empty()) {
     if (!task || task->name() != "visual") throw UsageError("--autoencoder is for --task visual");
     config.encoder_path = a.autoencoder;
   }
+  const auto* algorithm = task ? &task->algorithm(alg) : nullptr;
   datasets::Dataset data;
-  if (task && task->collects_own_data(a.alg)) {
+  if (algorithm && algorithm->data == algorithms::DataSource::kOwnRounds) {
     // e.g. DART: its own noise-injected rounds of expert data, kept beside the policy.
-    if (!a.data.empty()) throw UsageError("--alg " + a.alg + " collects its own data: drop --data, give --demos N");
-    if (a.demos <= 0) throw UsageError("--alg " + a.alg + " collects its own data: give --demos N");
-    data = task->collect_own(a.alg, task->collection_rounds(a.alg, a.demos), a.seed, a.out + "/" + a.alg,
-                             a.given("--epochs") ? a.epochs : 0, &std::cout);
-    datasets::save_csv(data, a.out + "/" + a.alg + "_data.csv");
-    std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", a.alg, data.size(),
-                             data.num_episodes(), a.out, a.alg);
+    if (!a.data.empty()) throw UsageError("--alg " + alg + " collects its own data: drop --data, give --demos N");
+    if (a.demos <= 0) throw UsageError("--alg " + alg + " collects its own data: give --demos N");
+    const auto* rounds = task->round_collection();
+    if (!rounds) throw UsageError("task " + task->name() + " cannot collect the rounds that --alg " + alg + " needs");
+    data = rounds->collect_rounds(rounds->rounds_for(a.demos), config.seed, a.out + "/" + alg,
+                                  a.given("--epochs") ? a.epochs : 0, &std::cout);
+    datasets::save_csv(data, a.out + "/" + alg + "_data.csv");
+    std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", alg, data.size(),
+                             data.num_episodes(), a.out, alg);
   } else {
     if (a.demos > 0) throw UsageError("--demos is only for algorithms that collect their own data (dart)");
     if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
@@ -90,14 +157,15 @@ void run_train(TrainArgs a) {
     std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
                              data.num_episodes(), data.nx(), data.ny(), data.nu());
     if (a.seconds > 0) {  // e.g. air hockey: 15 s of a player's rows, drawn as the reference does
-      if (!task) throw UsageError("--seconds needs --task (air_hockey)");
-      data = task->take_amount(data, a.seconds, a.seed ^ 0x5ec0, a.data);
+      const auto* subjects = task ? task->subject_recordings() : nullptr;
+      if (!subjects) throw UsageError("--seconds is for --task air_hockey (its players' recordings)");
+      data = subjects->take_amount(data, a.seconds, config.seed ^ 0x5ec0, a.data);
       std::cout << fmt::format("drew {} s of data: {} rows\n", a.seconds, data.size());
     }
   }
   if (task) {
-    data = task->training_data(a.alg, data, a.seed ^ 0xa5a5);
-    std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), a.alg, data.size());
+    data = task->training_data(alg, data, config.seed ^ 0xa5a5);
+    std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), alg, data.size());
   }
   if (task) task->prepare(config, data, a.out, &std::cout);  // e.g. the visual task's autoencoder
   const auto result = training::run_training(config, data, &std::cout);
@@ -121,8 +189,10 @@ void add_train_command(CLI::App& app) {
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")
       ->check(CLI::IsMember(tasks::task_list()));
-  cmd->add_option("--alg", a->alg, "Algorithm: bc, stable_bc; with --task also the task's (e.g. ccil)")
-      ->capture_default_str();
+  f["--alg"] = cmd->add_option("--alg", a->alg, "Algorithm: bc, stable_bc; with --task also the task's (e.g. ccil)")
+                   ->capture_default_str();
+  cmd->add_option("--config", a->config,
+                  "Settings as JSON (a run's config.json); flags given here override them");
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
                   "With --alg ccil or ccil_stable_bc: known dynamics (the reference) or a learned model")
       ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();
@@ -158,7 +228,8 @@ void add_train_command(CLI::App& app) {
                          ->check(non_negative())->capture_default_str();
   f["--checkpoint-every"] = cmd->add_option("--checkpoint-every", a->checkpoint_every, "Epochs between checkpoints")
                                 ->check(non_negative())->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")->check(seed_value())->capture_default_str();
+  f["--seed"] = cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")
+                    ->check(seed_value())->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->callback([a] { run_train(*a); });

@@ -8,7 +8,7 @@
 
 namespace {
 
-using stablebc::envs::Vec2d;
+using stablebc::envs::Vec2;
 
 void air_hockey_physics_period(benchmark::State& state) {
   stablebc::envs::AirHockeyTable table;

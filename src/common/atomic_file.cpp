@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <system_error>
 
@@ -64,6 +66,16 @@ void write_bytes_atomically(const std::string& path, const std::string& bytes) {
 
 void write_text_atomically(const std::string& path, const std::string& text) {
   write_bytes_atomically(path, text);
+}
+
+std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (in.bad()) throw InputError(path + ": read error");
+  return text;
 }
 
 void ensure_directory(const std::string& dir) {

@@ -20,6 +20,10 @@ void write_bytes_atomically(const std::string& path, const std::string& bytes);
 /// Writes `text` to `path` atomically.
 void write_text_atomically(const std::string& path, const std::string& text);
 
+/// The whole of a text file; InputError naming `path` when it cannot be read
+/// (missing, a directory, unreadable).
+std::string read_text_file(const std::string& path);
+
 /// Creates `dir` and its parents; throws InputError naming `dir` on failure.
 void ensure_directory(const std::string& dir);
 

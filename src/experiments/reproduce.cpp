@@ -22,6 +22,7 @@
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
+#include "stablebc/experiments/data_plan.h"
 #include "stablebc/experiments/summary_report.h"
 
 namespace stablebc::experiments {
@@ -84,128 +85,14 @@ std::string record_path(const std::string& out, const RunKey& k) {
   return fmt::format("{}/runs/{}/demos{}_rep{}.json", out, k.algorithm, k.demos, k.rep);
 }
 
-// One lock per data file: jobs that need the same pool wait for the one
-// that collects it instead of collecting it twice.
-class DataLocks {
- public:
-  std::shared_ptr<std::mutex> lock_for(const std::string& path) {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto& m = locks_[path];
-    if (!m) m = std::make_shared<std::mutex>();
-    return m;
-  }
-
- private:
-  std::mutex mu_;
-  std::map<std::string, std::shared_ptr<std::mutex>> locks_;
-};
-
-struct RunData {
-  datasets::Dataset demos;
-  uint64_t seed = 0;
-  double seconds = 0;
-};
-
-// The run's demonstrations. Plain tasks collect per (demos, rep); tasks whose
-// demonstrations are nested collect the largest count once per repetition
-// and every run takes its first episodes; algorithms that collect their own
-// data (DART) do the same with rounds at the requested demo counts.
-RunData run_data(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, DataLocks& locks,
-                 std::ostream& log, std::mutex& log_mu) {
-  RunData d;
-  const auto start = Clock::now();
-  if (task.subjects() > 0) {
-    // One recording per subject, shared by every run that uses it.
-    datasets::Dataset pooled;
-    for (int64_t subject : task.subjects_for(key.demos, key.rep)) {
-      const std::string path = fmt::format("{}/data/subject{}.csv", o.out_dir, subject + 1);
-      auto lock = locks.lock_for(path);
-      std::lock_guard<std::mutex> guard(*lock);
-      datasets::Dataset recording;
-      if (fs::exists(path)) {
-        recording = datasets::load_csv(path, task.csv_options());
-      } else {
-        {
-          std::lock_guard<std::mutex> l(log_mu);
-          log << fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id());
-          log.flush();
-        }
-        std::ostringstream report;
-        recording = task.collect_subject(subject, data_seed(o.seed, 0, subject), &report);
-        datasets::save_csv(recording, path);
-        write_text_atomically(fmt::format("{}/data/subject{}_report.txt", o.out_dir, subject + 1), report.str());
-      }
-      if (pooled.size() > 0) {  // keep episode ids unique across subjects (rallies, not people, repeat)
-        const int64_t offset = *std::max_element(pooled.episode.begin(), pooled.episode.end()) + 1;
-        for (auto& e : recording.episode) e += offset;
-        pooled = datasets::concat(pooled, recording);
-      } else {
-        pooled = recording;
-      }
-    }
-    d.seed = data_seed(o.seed, key.demos, key.rep);
-    d.demos = task.take_amount(pooled, key.demos, d.seed, o.out_dir + "/data");
-    d.seconds = seconds_since(start);
-    return d;
-  }
-  const bool own = task.collects_own_data(key.algorithm);
-  if (!own && !task.nested_demos()) {
-    d.seed = data_seed(o.seed, key.demos, key.rep);
-    const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", o.out_dir, key.demos, key.rep);
-    auto lock = locks.lock_for(path);
-    std::lock_guard<std::mutex> guard(*lock);
-    if (fs::exists(path)) {
-      d.demos = datasets::load_csv(path, task.csv_options());
-    } else {
-      d.demos = task.collect(key.demos, d.seed, nullptr);
-      datasets::save_csv(d.demos, path);
-    }
-    d.seconds = seconds_since(start);
-    return d;
-  }
-  std::vector<int64_t> rounds = o.demos;
-  std::sort(rounds.begin(), rounds.end());
-  rounds.erase(std::unique(rounds.begin(), rounds.end()), rounds.end());
-  std::string name = "expert";
-  if (own) {
-    name = key.algorithm + "_rounds";
-    for (size_t i = 0; i < rounds.size(); ++i) name += (i ? "-" : "") + std::to_string(rounds[i]);
-  }
-  d.seed = data_seed(o.seed, 0, key.rep) ^ (own ? 0xda27ull : 0ull);
-  const std::string path = fmt::format("{}/data/{}_rep{}.csv", o.out_dir, name, key.rep);
-  auto lock = locks.lock_for(path);
-  std::lock_guard<std::mutex> guard(*lock);
-  datasets::Dataset pool;
-  if (fs::exists(path)) pool = datasets::load_csv(path, task.csv_options());
-  if (!pool.x.defined() || pool.num_episodes() < key.demos) {
-    {
-      std::lock_guard<std::mutex> l(log_mu);
-      log << fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name, key.rep,
-                         rounds.back(), key.id());
-      log.flush();
-    }
-    pool = own ? task.collect_own(key.algorithm, rounds, d.seed,
-                                  fmt::format("{}/data/{}_rep{}_work", o.out_dir, name, key.rep), o.epochs,
-                                  nullptr)
-               : task.collect(rounds.back(), d.seed, nullptr);
-    datasets::save_csv(pool, path);
-    std::lock_guard<std::mutex> l(log_mu);
-    log << fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start));
-    log.flush();
-  }
-  d.demos = datasets::first_episodes(pool, key.demos);
-  d.seconds = seconds_since(start);
-  return d;
-}
-
-RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, DataLocks& locks,
-                  std::ostream& log, std::mutex& log_mu) {
+RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
+                  DataStore& store) {
   RunRecord r;
   r.task = task.name();
   r.key = key;
   r.train_seed = train_seed(o.seed, key.rep);
   r.eval_seed = eval_seed(o.seed, key.rep);
-  const auto run = run_data(task, o, key, locks, log, log_mu);
+  const auto run = plan.data(key, store);
   r.data_seed = run.seed;
   r.collect_seconds = run.seconds;
   const auto& demos = run.demos;
@@ -219,7 +106,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   config.resume = true;  // an interrupted training continues from its checkpoint
   {  // task work shared by the repetition's algorithms (the visual autoencoder)
     const std::string work = fmt::format("{}/data/demos{}_rep{}_prepared", o.out_dir, key.demos, key.rep);
-    auto lock = locks.lock_for(work);
+    auto lock = store.lock_for(work);
     std::lock_guard<std::mutex> guard(*lock);
     task.prepare(config, demos, work, nullptr);
   }
@@ -257,7 +144,9 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   ReproduceOptions o = o_in;
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
   if (o.rollouts <= 0) o.rollouts = task.default_rollouts();
-  for (const auto& a : o.algorithms) task.check_algorithm(a);
+  std::map<std::string, std::unique_ptr<DataPlan>> plans;
+  for (const auto& a : o.algorithms)
+    plans[a] = make_data_plan(task, task.algorithm(a), o.demos, o.seed, o.epochs);
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
   constexpr int64_t kMaxRuns = 1000000;  // far beyond any grid; keeps the plan in memory
   if (o.reps > kMaxRuns || static_cast<int64_t>(o.demos.size() * o.algorithms.size()) * o.reps > kMaxRuns)
@@ -278,11 +167,10 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         if (fs::exists(path)) records.push_back(load_record(path, task.name(), key));
         else todo.push_back(key);
       }
-  // Longest runs first (more demonstrations, then the Stable-BC losses), so the
-  // last job to finish is a short one and no core idles through a long tail.
+  // Longest runs first (more demonstrations, then the costlier algorithms), so
+  // the last job to finish is a short one and no core idles through a long tail.
   auto cost_rank = [](const RunKey& k) {
-    const bool stable = k.algorithm.find("stable_bc") != std::string::npos;
-    return std::make_pair(k.demos, stable ? 1 : 0);
+    return std::make_pair(k.demos, algorithms::find_algorithm(k.algorithm).relative_cost);
   };
   std::stable_sort(todo.begin(), todo.end(),
                    [&](const RunKey& a, const RunKey& b) { return cost_rank(a) > cost_rank(b); });
@@ -293,8 +181,8 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   log.flush();
 
   const size_t finished_before = records.size();
-  DataLocks locks;
   std::mutex mu;
+  DataStore store(o.out_dir, log, mu);
   std::atomic<size_t> next{0};
   size_t done = 0, running = 0;
   std::exception_ptr failure;
@@ -309,7 +197,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         ++running;
       }
       try {
-        auto record = execute(task, o, todo[i], locks, log, mu);
+        auto record = execute(task, o, todo[i], *plans.at(todo[i].algorithm), store);
         save_record(record, record_path(o.out_dir, todo[i]));
         std::lock_guard<std::mutex> lock(mu);
         --running;

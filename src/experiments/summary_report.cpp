@@ -3,12 +3,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
 
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/error.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/stats/summary.h"
@@ -91,18 +95,51 @@ std::string anova_markdown(const tasks::Task& task, const std::vector<std::strin
          "| test | effect | F | p | p < 0.05 |\n|---|---|---|---|---|\n" + rows;
 }
 
-// One ANOVA per algorithm against BC (the paper's two-level algorithm factor).
+// One ANOVA per algorithm against the first algorithm it is compared with
+// (the paper's two-level algorithm factor), for tasks whose repetitions are subjects.
 std::string anovas_markdown(const tasks::Task& task, const std::vector<std::string>& present,
                             const std::set<int>& tests, const std::set<int64_t>& demos, const Table& cells) {
-  if (task.subjects() <= 0 || std::find(present.begin(), present.end(), "bc") == present.end()) return "";
+  const auto* subjects = task.subject_recordings();
+  if (!subjects) return "";
   std::vector<int64_t> amounts;
   for (int64_t d : demos)
-    if (task.subjects_for(d, 0).size() == 1) amounts.push_back(d);
+    if (subjects->subjects_for(d, 0).size() == 1) amounts.push_back(d);
   if (amounts.empty()) return "";
   std::string s;
-  for (const auto& a : present)
-    if (a != "bc") s += anova_markdown(task, {"bc", a}, tests, amounts, cells);
+  for (const auto& a : present) {
+    const auto& against = algorithms::find_algorithm(a).compared_with;
+    if (!against.empty() && std::find(present.begin(), present.end(), against.front()) != present.end())
+      s += anova_markdown(task, {against.front(), a}, tests, amounts, cells);
+  }
   return s;
+}
+
+// The published curve of `method`, test -> "demos value" lines, from a CSV
+// method,test_case,demos,cost ('#' comments); InputError naming the file and
+// line of a field that is not a number.
+std::map<int, std::string> read_paper_curve(const std::string& path, const std::string& method) {
+  std::map<int, std::string> paper;
+  if (path.empty()) return paper;
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the paper curve");
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.empty() || line[0] == '#' || line.rfind("method", 0) == 0) continue;
+    std::stringstream ss(line);
+    std::string name, field;
+    std::getline(ss, name, ',');
+    double v[3];
+    for (int k = 0; k < 3; ++k) {
+      if (!std::getline(ss, field, ','))
+        throw_input_error(path, number, 0, "expected 4 fields (method,test_case,demos,cost)");
+      char* end = nullptr;
+      v[k] = std::strtod(field.c_str(), &end);
+      if (field.empty() || *end != '\0' || !std::isfinite(v[k]))
+        throw_input_error(path, number, 0, "'" + field + "' is not a number");
+    }
+    if (name == method) paper[static_cast<int>(v[0])] += fmt::format("{} {}\n", v[1], v[2]);
+  }
+  return paper;
 }
 
 }  // namespace
@@ -157,17 +194,16 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
       s += fmt::format(" {} |\n", n);
     }
 
-  // Paired t-tests over the repetitions both have: every algorithm against BC,
-  // and those listed after Stable-BC against Stable-BC (e.g. CCIL + Stable-BC).
+  // Paired t-tests over the repetitions both have: every algorithm against
+  // each it is compared with (algorithms/algorithm.h), where both ran.
   const auto cells = by_cell(records);
   std::string tt;
-  for (const std::string baseline : {"bc", "stable_bc"}) {
-    const auto base_it = std::find(algs.begin(), algs.end(), baseline);
-    if (base_it == algs.end()) continue;
-    for (auto it = base_it + 1; it != algs.end(); ++it)
+  for (const auto& alg : algs)
+    for (const auto& baseline : algorithms::find_algorithm(alg).compared_with) {
+      if (std::find(algs.begin(), algs.end(), baseline) == algs.end()) continue;
       for (int64_t d : demos)
         for (int t : tests) {
-          const auto ia = cells.find({*it, d, t}), ib = cells.find({baseline, d, t});
+          const auto ia = cells.find({alg, d, t}), ib = cells.find({baseline, d, t});
           if (ia == cells.end() || ib == cells.end()) continue;
           std::vector<double> va, vb;
           for (const auto& [rep, x] : ia->second)
@@ -175,11 +211,11 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
           if (va.size() < 2) continue;
           const auto r = stats::paired_t_test(va, vb);
           const bool first_better = task.test_lower_is_better(t) ? r.mean_diff < 0 : r.mean_diff > 0;
-          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {} | {:.2f} | {:.0f} | {:.3g} | {} |\n", *it,
-                            baseline, d, t, r.mean_diff, r.mean_diff == 0 ? "-" : first_better ? *it : baseline,
+          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {} | {:.2f} | {:.0f} | {:.3g} | {} |\n", alg,
+                            baseline, d, t, r.mean_diff, r.mean_diff == 0 ? "-" : first_better ? alg : baseline,
                             r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
         }
-  }
+    }
   if (!tt.empty())
     s += std::string("\n## Paired t-tests (over repetitions)\n\n") +
          "| comparison | demos | test | mean difference | favours | t | df | p (two-sided) | p < 0.05 |\n"
@@ -197,23 +233,7 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   const auto algs = ordered_algorithms(task, rows);
   const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
 
-  // The published curve: method,test_case,demos,cost ('#' comments).
-  std::map<int, std::string> paper;
-  if (!paper_curve.empty()) {
-    std::ifstream in(paper_curve);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#' || line.rfind("method", 0) == 0) continue;
-      std::stringstream ss(line);
-      std::string method, test, d, cost;
-      std::getline(ss, method, ',');
-      std::getline(ss, test, ',');
-      std::getline(ss, d, ',');
-      std::getline(ss, cost, ',');
-      if (method == "stable_bc" && !test.empty()) paper[std::stoi(test)] += d + " " + cost + "\n";
-    }
-  }
-
+  const auto paper = read_paper_curve(paper_curve, "stable_bc");
   std::string cmds;
   for (size_t a = 0; a < algs.size(); ++a)
     for (int t : tests) {
@@ -246,7 +266,8 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
       series += fmt::format("$a{}t{} using 1:($2-$3):($2+$3) with filledcurves lc rgb '{}' notitle, "
                             "$a{}t{} using 1:2:3 with yerrorbars lw 1.5 pt 7 lc rgb '{}' notitle, "
                             "$a{}t{} using 1:2 with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
-                            a, t, c, a, t, c, a, t, c, plot::quoted(algs[a]));
+                            a, t, c, a, t, c, a, t, c,
+                            plot::quoted(algorithms::find_algorithm(algs[a]).label));
     }
     if (paper.count(t))
       series += fmt::format("$paper{} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Stable-BC (paper)', ", t);

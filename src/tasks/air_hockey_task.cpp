@@ -62,23 +62,26 @@ double AirHockeyRollout::direction_changes_per_hit() const {
 }
 
 AirHockeyTask::AirHockeyTask(AirHockeyTaskConfig config)
-    : c_(std::move(config)), players_(experts::air_hockey_players()) {}
-
-std::string AirHockeyTask::test_name(int test_case) const {
-  if (test_case == 1) return "hits, test launches";
-  if (test_case == 2) return "direction changes, test launches";
-  if (test_case == 3) return "hits, demonstration launches";
-  throw UsageError(fmt::format("task air_hockey has test cases 1 (hits), 2 (direction changes) and 3 (hits from "
-                               "the demonstrations' launches), got {}",
-                               test_case));
-}
-
-std::string AirHockeyTask::test_metric(int test_case) const {
-  return test_case == 2 ? "direction changes per hit" : "consecutive hits (cap 25)";
-}
+    : Task([&] {
+        TaskInfo i;
+        i.name = "air_hockey";
+        i.nx = 2, i.ny = 4, i.nu = 2;
+        i.algorithms = {"bc", "stable_bc", "stable_bc_no_a2"};
+        i.default_algorithms = {"bc", "stable_bc"};
+        i.default_demos = {15, 60, 120, config.combined_seconds};
+        i.data_unit = "seconds of data";
+        i.tests = {{1, "hits, test launches", "consecutive hits (cap 25)", false},
+                   {2, "direction changes, test launches", "direction changes per hit", true},
+                   {3, "hits, demonstration launches", "consecutive hits (cap 25)", false}};
+        i.default_rollouts = 10;
+        i.has_camera = true;
+        return i;
+      }()),
+      c_(std::move(config)),
+      players_(experts::air_hockey_players()) {}
 
 datasets::Dataset AirHockeyTask::collect(int64_t demos, uint64_t seed, std::ostream* log) const {
-  return collect_player(0, demos, seed, log);
+  return record_subject(0, demos, seed, log);
 }
 
 std::vector<int64_t> AirHockeyTask::subjects_for(int64_t amount, int64_t rep) const {
@@ -90,11 +93,7 @@ std::vector<int64_t> AirHockeyTask::subjects_for(int64_t amount, int64_t rep) co
   return {rep % subjects()};
 }
 
-datasets::Dataset AirHockeyTask::collect_subject(int64_t subject, uint64_t seed, std::ostream* log) const {
-  return collect_player(subject, c_.recording_seconds, seed, log);
-}
-
-datasets::Dataset AirHockeyTask::collect_player(int64_t player, int64_t seconds, uint64_t seed,
+datasets::Dataset AirHockeyTask::record_subject(int64_t player, int64_t seconds, uint64_t seed,
                                                 std::ostream* log) const {
   if (player < 0 || player >= subjects())
     throw UsageError(fmt::format("air_hockey has players 1..{}, got {}", subjects(), player + 1));
@@ -179,12 +178,9 @@ void AirHockeyTask::validate_data(const datasets::Dataset& data, const std::stri
     }
 }
 
-training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorithm) const {
-  check_algorithm(algorithm);
+training::TrainRunConfig AirHockeyTask::train_defaults() const {
   training::TrainRunConfig c;
   c.task = name();
-  c.algorithm = algorithm == "bc" ? "bc" : "stable_bc";
-  c.algorithm_label = algorithm;
   c.dynamics = "single_integrator";  // the paddle integrates its velocity; the puck's g is unknown (model-free)
   c.hidden = {128, 128};
   c.activation = models::Activation::kReLU;
@@ -197,7 +193,7 @@ training::TrainRunConfig AirHockeyTask::train_config(const std::string& algorith
   c.trainer.lr = 1e-3;
   c.trainer.epochs = 1000;
   c.trainer.batch_size = 0;
-  c.trainer.loss.lambda_a2 = algorithm == "stable_bc_no_a2" ? 0.0 : 0.1;
+  c.trainer.loss.lambda_a2 = 0.1;
   c.trainer.loss.lambda_eig = 10.0;
   // The eigenvalue term averaged over the batch: summed (the reference), its
   // weight would grow with the batch, 30 rows at 15 s to 2400 at 1200 s, and
@@ -214,11 +210,11 @@ AirHockeyRollout AirHockeyTask::rollout(const Controller& controller, const envs
   game.start(launches);
   AirHockeyRollout r;
   const double cos_limit = std::cos(c_.direction_change_deg * M_PI / 180.0);
-  envs::Vec2d previous{0, 0};
+  envs::Vec2 previous{0, 0};
   bool has_previous = false;
   while (true) {
     const auto paddle = game.paddle();
-    const envs::Vec2d u = controller(game);
+    const envs::Vec2 u = controller(game);
     const auto v = envs::command_velocity(c_.game.table, u);  // what the robot executes
     const double n = std::hypot(v[0], v[1]);
     if (n > 1e-3) {
@@ -260,7 +256,7 @@ AirHockeyTask::Controller policy_controller(models::ExportedPolicy& policy) {
     for (int k = 0; k < 4; ++k) s[2 + k] = static_cast<float>(obs[static_cast<size_t>(k)]);
     const auto out = policy.forward(state).contiguous();
     const float* o = out.data_ptr<float>();
-    return envs::Vec2d{o[0], o[1]};
+    return envs::Vec2{o[0], o[1]};
   };
 }
 
@@ -271,7 +267,7 @@ EvalResult AirHockeyTask::evaluate(models::ExportedPolicy& policy, const EvalOpt
   return evaluate_with([&](int64_t) { return policy_controller(policy); }, o);
 }
 
-EvalResult AirHockeyTask::evaluate_player(int64_t player, const EvalOptions& o) const {
+EvalResult AirHockeyTask::evaluate_subject(int64_t player, const EvalOptions& o) const {
   if (player < 0 || player >= subjects())
     throw UsageError(fmt::format("air_hockey has players 1..{}, got {}", subjects(), player + 1));
   return evaluate_with(

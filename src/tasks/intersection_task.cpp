@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include "stablebc/common/random.h"
+#include "stablebc/experts/intersection_expert.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/summary.h"
 
@@ -50,14 +51,20 @@ std::string plot_rollouts(const envs::IntersectionConfig& c, const std::vector<T
 
 }  // namespace
 
-std::string IntersectionTask::test_name(int test_case) const {
-  switch (envs::parse_intersection_test(test_case)) {
-    case envs::IntersectionTest::kAsTrained: return "as trained";
-    case envs::IntersectionTest::kNewHuman: return "human ignores the car";
-    case envs::IntersectionTest::kNewStarts: return "car starts outside the training region";
-  }
-  return "";
-}
+IntersectionTask::IntersectionTask(envs::IntersectionConfig env)
+    : Task([] {
+        TaskInfo i;
+        i.name = "intersection";
+        i.nx = 2, i.ny = 2, i.nu = 2;
+        i.algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc"};
+        i.default_algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
+        i.default_demos = {2, 5, 10, 20};
+        i.tests = {{1, "as trained", "total cost", true},
+                   {2, "human ignores the car", "total cost", true},
+                   {3, "car starts outside the training region", "total cost", true}};
+        return i;
+      }()),
+      env_(env) {}
 
 datasets::Dataset IntersectionTask::collect(int64_t demos, uint64_t seed, std::ostream*) const {
   const int64_t steps = env_.steps, n = demos * steps;
@@ -71,7 +78,7 @@ datasets::Dataset IntersectionTask::collect(int64_t demos, uint64_t seed, std::o
     env.reset(rng);
     while (!env.done()) {
       const int64_t r = d * steps + env.t();
-      const auto a = env.car_expert_action(rng);
+      const auto a = experts::intersection_car_action(env, rng);
       xp[2 * r] = env.car().x, xp[2 * r + 1] = env.car().y;
       yp[2 * r] = env.human().x, yp[2 * r + 1] = env.human().y;
       up[2 * r] = a.x, up[2 * r + 1] = a.y;
@@ -83,13 +90,9 @@ datasets::Dataset IntersectionTask::collect(int64_t demos, uint64_t seed, std::o
   return datasets::make_dataset(x, y, u, episode, t);
 }
 
-training::TrainRunConfig IntersectionTask::train_config(const std::string& algorithm) const {
-  check_algorithm(algorithm);
+training::TrainRunConfig IntersectionTask::train_defaults() const {
   training::TrainRunConfig c;
   c.task = name();
-  const bool stable = algorithm.size() >= 9 && algorithm.compare(algorithm.size() - 9, 9, "stable_bc") == 0;
-  c.algorithm = stable ? "stable_bc" : "bc";
-  c.algorithm_label = algorithm;
   c.dynamics = "single_integrator";
   // The reference: 4-64-64-2 ReLU on raw positions, Adam 1e-4, 4000 epochs, batch N/10.
   c.hidden = {64, 64};
@@ -102,15 +105,6 @@ training::TrainRunConfig IntersectionTask::train_config(const std::string& algor
   c.trainer.loss.lambda_eig = 10.0;
   c.trainer.log_every = 500;
   return c;
-}
-
-datasets::Dataset IntersectionTask::training_data(const std::string& algorithm,
-                                                  const datasets::Dataset& demos, uint64_t seed) const {
-  check_algorithm(algorithm);
-  if (algorithm == "ccil" || algorithm == "ccil_stable_bc") return augment::ccil_augment(demos, ccil_, seed);
-  if (algorithm == "ccil_learned" || algorithm == "ccil_learned_stable_bc")
-    return augment::ccil_learned_augment(demos, ccil_learned_, seed);
-  return demos;
 }
 
 EvalResult IntersectionTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {

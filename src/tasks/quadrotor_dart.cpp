@@ -58,7 +58,7 @@ std::vector<double> cholesky_rows(const Eigen::Matrix3d& sigma) {
 
 }  // namespace
 
-std::vector<int64_t> QuadrotorTask::collection_rounds(const std::string&, int64_t demos) const {
+std::vector<int64_t> QuadrotorTask::rounds_for(int64_t demos) const {
   std::vector<int64_t> rounds;
   for (int64_t d : default_demos())
     if (d < demos) rounds.push_back(d);
@@ -66,11 +66,9 @@ std::vector<int64_t> QuadrotorTask::collection_rounds(const std::string&, int64_
   return rounds;
 }
 
-datasets::Dataset QuadrotorTask::collect_own(const std::string& algorithm, const std::vector<int64_t>& rounds,
-                                             uint64_t seed, const std::string& work_dir,
-                                             int64_t learner_epochs, std::ostream* log) const {
-  if (!collects_own_data(algorithm))
-    return Task::collect_own(algorithm, rounds, seed, work_dir, learner_epochs, log);
+datasets::Dataset QuadrotorTask::collect_rounds(const std::vector<int64_t>& rounds, uint64_t seed,
+                                                const std::string& work_dir, int64_t learner_epochs,
+                                                std::ostream* log) const {
   if (rounds.empty() || rounds.front() <= 0 || !std::is_sorted(rounds.begin(), rounds.end()) ||
       std::adjacent_find(rounds.begin(), rounds.end()) != rounds.end())
     throw UsageError("dart: the rounds must be ascending positive demo counts");

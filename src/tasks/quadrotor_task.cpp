@@ -66,10 +66,19 @@ std::string plot_flights(const QuadrotorTaskConfig& c, const std::vector<Flown>&
 
 }  // namespace
 
-std::string QuadrotorTask::test_name(int test_case) const {
-  if (test_case != 1) throw UsageError(fmt::format("task quadrotor has test case 1 only, got {}", test_case));
-  return "action noise";
-}
+QuadrotorTask::QuadrotorTask(QuadrotorTaskConfig config)
+    : Task([] {
+        TaskInfo i;
+        i.name = "quadrotor";
+        i.nx = 6, i.ny = 0, i.nu = 3;
+        i.algorithms = {"bc", "stable_bc", "dart"};
+        i.default_demos = {5, 10, 20, 40, 60, 100};
+        i.tests = {{1, "action noise", "success rate", false}};
+        // Demonstration d is flown from stream d (retrying new starts after a failure).
+        i.nested_demos = true;
+        return i;
+      }()),
+      c_(std::move(config)) {}
 
 datasets::Dataset QuadrotorTask::collect(int64_t demos, uint64_t seed, std::ostream* log) const {
   std::vector<ExpertFlight> flights;
@@ -82,12 +91,9 @@ datasets::Dataset QuadrotorTask::collect(int64_t demos, uint64_t seed, std::ostr
   return flights_to_dataset(flights);
 }
 
-training::TrainRunConfig QuadrotorTask::train_config(const std::string& algorithm) const {
-  check_algorithm(algorithm);
+training::TrainRunConfig QuadrotorTask::train_defaults() const {
   training::TrainRunConfig c;
   c.task = name();
-  c.algorithm = algorithm == "stable_bc" ? "stable_bc" : "bc";  // DART trains with the BC loss
-  c.algorithm_label = algorithm;
   c.model_based = true;
   c.dynamics = "quadrotor";
   // The reference: (s - (2.5,2.5,2.5,0,0,0)) / (2.5,2.5,2.5,4,3,1), 6-64-64-64-3 tanh,

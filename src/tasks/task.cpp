@@ -10,32 +10,46 @@
 
 namespace stablebc::tasks {
 
-datasets::Dataset Task::training_data(const std::string& algorithm, const datasets::Dataset& demos,
-                                     uint64_t) const {
-  check_algorithm(algorithm);
-  return demos;
+Task::Task(TaskInfo info) : info_(std::move(info)) {
+  for (const auto& a : info_.algorithms) algorithms::find_algorithm(a);  // registered, or a bug here
 }
 
-datasets::Dataset Task::collect_own(const std::string& algorithm, const std::vector<int64_t>&, uint64_t,
-                                    const std::string&, int64_t, std::ostream*) const {
-  throw UsageError("task " + name() + ": algorithm '" + algorithm + "' trains on the expert's demonstrations");
+const std::vector<std::string>& Task::default_algorithms() const {
+  return info_.default_algorithms.empty() ? info_.algorithms : info_.default_algorithms;
 }
 
-datasets::Dataset Task::collect_subject(int64_t, uint64_t, std::ostream*) const {
-  throw UsageError("task " + name() + " has no subjects (people whose recordings are kept apart)");
+std::vector<int> Task::test_cases() const {
+  std::vector<int> ids;
+  for (const auto& t : info_.tests) ids.push_back(t.id);
+  return ids;
 }
 
-datasets::Dataset Task::take_amount(const datasets::Dataset&, int64_t, uint64_t, const std::string&) const {
-  throw UsageError("task " + name() + " does not draw its training data by amount (--seconds is for air_hockey)");
+const TestCondition& Task::test(int test_case) const {
+  for (const auto& t : info_.tests)
+    if (t.id == test_case) return t;
+  std::string list;
+  for (const auto& t : info_.tests) list += (list.empty() ? "" : ", ") + std::to_string(t.id);
+  throw UsageError("task " + name() + " has test cases " + list + "; got " + std::to_string(test_case));
 }
 
-void Task::check_algorithm(const std::string& algorithm) const {
-  const auto algs = algorithms();
-  if (std::find(algs.begin(), algs.end(), algorithm) != algs.end()) return;
+const algorithms::Algorithm& Task::algorithm(const std::string& name) const {
+  const auto& algs = info_.algorithms;
+  if (std::find(algs.begin(), algs.end(), name) != algs.end()) return algorithms::find_algorithm(name);
   std::string list;
   for (const auto& a : algs) list += (list.empty() ? "" : ", ") + a;
-  throw UsageError("task " + name() + " has no algorithm '" + algorithm + "' (expected one of: " +
-                   list + ")");
+  throw UsageError("task " + this->name() + " has no algorithm '" + name + "' (expected one of: " + list + ")");
+}
+
+training::TrainRunConfig Task::train_config(const std::string& name) const {
+  const auto& alg = algorithm(name);
+  auto c = train_defaults();
+  alg.configure(c);
+  return c;
+}
+
+datasets::Dataset Task::training_data(const std::string& name, const datasets::Dataset& demos,
+                                      uint64_t seed) const {
+  return algorithm(name).training_data(demos, seed);
 }
 
 datasets::CsvLoadOptions Task::csv_options() const {
@@ -60,15 +74,6 @@ std::string task_names() {
   std::string s;
   for (const auto& t : task_list()) s += (s.empty() ? "" : ", ") + t;
   return s;
-}
-
-std::string resolve_ccil_variant(const std::string& algorithm, const std::string& ccil_dynamics) {
-  if (ccil_dynamics == "known") return algorithm;
-  if (ccil_dynamics != "learned")
-    throw UsageError("--ccil-dynamics must be known or learned, got '" + ccil_dynamics + "'");
-  if (algorithm == "ccil") return "ccil_learned";
-  if (algorithm == "ccil_stable_bc") return "ccil_learned_stable_bc";
-  return algorithm;
 }
 
 std::unique_ptr<Task> make_task(const std::string& name) {

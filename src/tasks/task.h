@@ -1,9 +1,12 @@
 #pragma once
 /// \file
-/// A task of the paper bundles what the command line and the experiment runner
-/// need: how to collect demonstrations, the policy and training settings per
-/// algorithm, the algorithm's training data (e.g. CCIL's augmentation), and the
-/// evaluation of an exported policy under each test condition.
+/// A task of the paper: what it is (its dimensions, test conditions and
+/// metrics, the algorithms it supports: TaskInfo), how its expert
+/// demonstrates (collect), its training settings (train_defaults, named once
+/// per task) and how an exported policy is tested (evaluate). How a run of an
+/// experiment gets its data is the experiment runner's data plan
+/// (experiments/data_plan.h); what only some tasks can do is a capability
+/// (tasks/capabilities.h).
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -11,9 +14,11 @@
 #include <utility>
 #include <vector>
 
+#include "stablebc/algorithms/algorithm.h"
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/datasets/dataset.h"
 #include "stablebc/models/torchscript_export.h"
+#include "stablebc/tasks/capabilities.h"
 #include "stablebc/training/train_run.h"
 
 namespace stablebc::tasks {
@@ -37,43 +42,59 @@ struct EvalResult {
   std::vector<std::pair<std::string, double>> details;
 };
 
+/// One test condition and the metric it is scored by.
+struct TestCondition {
+  int id = 1;
+  std::string name;          ///< e.g. "human ignores the car"
+  std::string metric;        ///< e.g. "total cost"
+  bool lower_is_better = true;
+};
+
+/// What a task is, as data.
+struct TaskInfo {
+  std::string name;
+  int64_t nx = 0, ny = 0, nu = 0;
+  std::vector<std::string> algorithms;          ///< registered names (algorithms/algorithm.h)
+  std::vector<std::string> default_algorithms;  ///< the paper's comparison; empty: all of them
+  std::vector<int64_t> default_demos;           ///< the data amounts of the paper's figure
+  std::string data_unit = "demonstrations";     ///< what the amounts count, for figures
+  std::vector<TestCondition> tests;
+  int64_t default_rollouts = 100;               ///< evaluation rollouts per test (the paper's count)
+  bool has_camera = false;                      ///< EvalOptions::video_path records it
+  /// collect(d, seed) is the first d episodes of collect(D, seed) for d < D:
+  /// the experiment runner then collects once per repetition.
+  bool nested_demos = false;
+};
+
 class Task {
  public:
+  explicit Task(TaskInfo info);
   virtual ~Task() = default;
-  virtual std::string name() const = 0;
-  virtual int64_t nx() const = 0;
-  virtual int64_t ny() const = 0;
-  virtual int64_t nu() const = 0;
-  virtual std::vector<std::string> algorithms() const = 0;
-  /// What `reproduce` runs when no algorithms are named (the paper's comparison).
-  virtual std::vector<std::string> default_algorithms() const { return algorithms(); }
-  /// What the data amounts count, for figures ("demonstrations", "data points").
-  virtual std::string data_unit() const { return "demonstrations"; }
-  /// The demonstration counts of the paper's figure (`reproduce` without --demos).
-  virtual std::vector<int64_t> default_demos() const = 0;
-  virtual std::vector<int> test_cases() const = 0;
-  virtual std::string test_name(int test_case) const = 0;
-  virtual std::string metric_name() const = 0;  ///< e.g. "total cost"
-  virtual bool lower_is_better() const = 0;
-  /// Tasks whose test cases are different metrics of the same rollouts (air
-  /// hockey: hits, direction changes per hit) name each one and its direction.
-  virtual std::string test_metric(int /*test_case*/) const { return metric_name(); }
-  virtual bool test_lower_is_better(int /*test_case*/) const { return lower_is_better(); }
-  /// Evaluation rollouts per test when none are asked for (the paper's count).
-  virtual int64_t default_rollouts() const { return 100; }
-  /// True for tasks that see through a camera (EvalOptions::video_path).
-  virtual bool has_camera() const { return false; }
+
+  const TaskInfo& info() const { return info_; }
+  const std::string& name() const { return info_.name; }
+  int64_t nx() const { return info_.nx; }
+  int64_t ny() const { return info_.ny; }
+  int64_t nu() const { return info_.nu; }
+  const std::vector<std::string>& algorithms() const { return info_.algorithms; }
+  const std::vector<std::string>& default_algorithms() const;
+  const std::vector<int64_t>& default_demos() const { return info_.default_demos; }
+  const std::string& data_unit() const { return info_.data_unit; }
+  int64_t default_rollouts() const { return info_.default_rollouts; }
+  bool has_camera() const { return info_.has_camera; }
+  bool nested_demos() const { return info_.nested_demos; }
+  std::vector<int> test_cases() const;
+  /// The test condition `test_case`; UsageError naming the valid ones otherwise.
+  const TestCondition& test(int test_case) const;
+  const std::string& test_name(int test_case) const { return test(test_case).name; }
+  const std::string& test_metric(int test_case) const { return test(test_case).metric; }
+  bool test_lower_is_better(int test_case) const { return test(test_case).lower_is_better; }
 
   /// `demos` demonstrations; progress (if any) to `log`.
   virtual datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const = 0;
-  /// The task's settings for `algorithm` (one of algorithms()), before user overrides.
-  virtual training::TrainRunConfig train_config(const std::string& algorithm) const = 0;
-  /// What `algorithm` trains on, made from the demonstrations; by default the
-  /// demonstrations themselves (the intersection's CCIL augments them).
-  virtual datasets::Dataset training_data(const std::string& algorithm,
-                                          const datasets::Dataset& demos, uint64_t seed) const;
+  /// The task's policy and training settings, before the algorithm and the user's overrides.
+  virtual training::TrainRunConfig train_defaults() const = 0;
   virtual EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const = 0;
-
   /// Work before training on `demos` (the visual task trains its autoencoder
   /// into work_dir, or reuses the one there or in config.encoder_path, and
   /// points config.encoder_path at it). Progress to `log` (may be null).
@@ -83,52 +104,30 @@ class Task {
   /// rules beyond its dimensions (e.g. pixel values outside 0..255).
   virtual void validate_data(const datasets::Dataset& /*data*/, const std::string& /*source*/) const {}
 
-  /// True when collect(d, seed) is the first d episodes of collect(D, seed) for
-  /// d < D: the experiment runner then collects once per repetition.
-  virtual bool nested_demos() const { return false; }
-  /// True for algorithms that collect their own data (DART's noise-injected
-  /// rounds) instead of training on the expert's plain demonstrations.
-  virtual bool collects_own_data(const std::string& /*algorithm*/) const { return false; }
-  /// That data: rounds of demonstrations ending at each count of `rounds`
-  /// (ascending; the last is the total). Intermediate learners go to
-  /// `work_dir`. The first d episodes of the result are the result for the
-  /// rounds up to d. learner_epochs > 0 overrides the learners' training
-  /// epochs. Only for algorithms where collects_own_data() is true.
-  /// The rounds collect_own uses for `demos` demonstrations when run alone.
-  virtual std::vector<int64_t> collection_rounds(const std::string& /*algorithm*/, int64_t demos) const {
-    return {demos};
-  }
-  virtual datasets::Dataset collect_own(const std::string& algorithm, const std::vector<int64_t>& rounds,
-                                        uint64_t seed, const std::string& work_dir,
-                                        int64_t learner_epochs, std::ostream* log) const;
+  /// Capabilities (tasks/capabilities.h); null where the task has none.
+  virtual const SubjectRecordings* subject_recordings() const { return nullptr; }
+  virtual const RoundCollection* round_collection() const { return nullptr; }
+  virtual const DataPreview* data_preview() const { return nullptr; }
 
-  /// Tasks whose repetitions are people (air hockey's players, the paper's
-  /// subjects): each subject's recording is collected once; repetition `rep`
-  /// at data amount `amount` trains on the recordings of subjects_for(amount,
-  /// rep), pooled, of which take_amount draws `amount` (e.g. seconds of rows).
-  virtual int64_t subjects() const { return 0; }
-  virtual std::vector<int64_t> subjects_for(int64_t /*amount*/, int64_t /*rep*/) const { return {}; }
-  virtual datasets::Dataset collect_subject(int64_t subject, uint64_t seed, std::ostream* log) const;
-  /// UsageError unless the task draws data by amount; InputError naming
-  /// `source` when the recording holds less than `amount`.
-  virtual datasets::Dataset take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
-                                        const std::string& source) const;
-
-  /// Throws UsageError unless `algorithm` is one of algorithms().
-  void check_algorithm(const std::string& algorithm) const;
+  /// The algorithm `name`; UsageError unless this task supports it.
+  const algorithms::Algorithm& algorithm(const std::string& name) const;
+  /// train_defaults() with `algorithm`'s loss applied.
+  training::TrainRunConfig train_config(const std::string& algorithm) const;
+  /// What `algorithm` trains on, made from the demonstrations.
+  datasets::Dataset training_data(const std::string& algorithm, const datasets::Dataset& demos,
+                                  uint64_t seed) const;
   /// Loading options that insist on this task's nx, ny and nu.
   datasets::CsvLoadOptions csv_options() const;
   /// Throws InputError unless the policy was exported with this task's dimensions.
   void check_policy(const models::ExportedPolicy& policy) const;
+
+ private:
+  TaskInfo info_;
 };
 
 std::string task_names();               ///< for help texts
 std::vector<std::string> task_list();  ///< for CLI checks
 
-/// The algorithm name a task knows for `algorithm` given --ccil-dynamics
-/// ("known": as is; "learned": ccil -> ccil_learned, ccil_stable_bc ->
-/// ccil_learned_stable_bc). UsageError for another value.
-std::string resolve_ccil_variant(const std::string& algorithm, const std::string& ccil_dynamics);
 /// "intersection"; throws UsageError for an unknown name.
 std::unique_ptr<Task> make_task(const std::string& name);
 

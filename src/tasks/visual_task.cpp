@@ -73,10 +73,20 @@ std::string plot_rollouts(const envs::PointMassConfig& c, const std::vector<Roll
 
 }  // namespace
 
-std::string VisualTask::test_name(int test_case) const {
-  if (test_case != 1) throw UsageError(fmt::format("task visual has test case 1 only, got {}", test_case));
-  return "random start and goal";
-}
+VisualTask::VisualTask(VisualTaskConfig config)
+    : Task([&] {
+        TaskInfo i;
+        i.name = "visual";
+        i.nx = 2, i.ny = static_cast<int64_t>(config.env.image_size) * config.env.image_size, i.nu = 2;
+        i.algorithms = {"bc", "stable_bc"};
+        i.default_demos = {100, 250, 500, 1000};
+        i.data_unit = "data points";
+        i.tests = {{1, "random start and goal", "final state error", true}};
+        // Point i comes from stream i.
+        i.nested_demos = true;
+        return i;
+      }()),
+      c_(std::move(config)) {}
 
 datasets::Dataset VisualTask::collect(int64_t demos, uint64_t seed, std::ostream* log) const {
   const int64_t np = ny();
@@ -97,12 +107,9 @@ datasets::Dataset VisualTask::collect(int64_t demos, uint64_t seed, std::ostream
   return datasets::make_dataset(x, y, u, episode, t);
 }
 
-training::TrainRunConfig VisualTask::train_config(const std::string& algorithm) const {
-  check_algorithm(algorithm);
+training::TrainRunConfig VisualTask::train_defaults() const {
   training::TrainRunConfig c;
   c.task = name();
-  c.algorithm = algorithm;
-  c.algorithm_label = algorithm;
   c.dynamics = "single_integrator";  // x(t+1) = x(t) + u: df/dx = 0, df/du = I
   // The reference: input (x / 10, z), 12-64-64-2 ReLU, Adam 1e-4, 4000 epochs, batch N/10.
   c.hidden = {64, 64};
@@ -217,7 +224,7 @@ EvalResult VisualTask::evaluate(models::ExportedPolicy& policy, const EvalOption
   return r;
 }
 
-void VisualTask::write_contact_sheet(const datasets::Dataset& data, const std::string& png_path, int count) const {
+void VisualTask::write_preview(const datasets::Dataset& data, const std::string& png_path, int count) const {
   const int size = c_.env.image_size, scale = 8, cols = 6, label_h = 22;
   const int shown = static_cast<int>(std::min<int64_t>(count, data.size()));
   if (shown == 0) throw InputError(png_path + ": no images to draw");

@@ -19,29 +19,17 @@ struct VisualTaskConfig {
   int64_t autoencoder_test_images = 1000;         ///< fresh images for the autoencoder's report
 };
 
-class VisualTask final : public Task {
+class VisualTask final : public Task, public DataPreview {
  public:
-  explicit VisualTask(VisualTaskConfig config = {}) : c_(std::move(config)) {}
+  explicit VisualTask(VisualTaskConfig config = {});
 
   const VisualTaskConfig& config() const { return c_; }
-  std::string name() const override { return "visual"; }
-  int64_t nx() const override { return 2; }
-  int64_t ny() const override { return static_cast<int64_t>(c_.env.image_size) * c_.env.image_size; }
-  int64_t nu() const override { return 2; }
-  std::vector<std::string> algorithms() const override { return {"bc", "stable_bc"}; }
-  std::vector<int64_t> default_demos() const override { return {100, 250, 500, 1000}; }
-  std::string data_unit() const override { return "data points"; }
-  std::vector<int> test_cases() const override { return {1}; }
-  std::string test_name(int test_case) const override;
-  std::string metric_name() const override { return "final state error"; }
-  bool lower_is_better() const override { return true; }
 
   /// `demos` independent (x, goal image, u) points, one episode each; point i
   /// comes from stream i, so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
-  training::TrainRunConfig train_config(const std::string& algorithm) const override;
+  training::TrainRunConfig train_defaults() const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
-  bool nested_demos() const override { return true; }
   /// Trains the autoencoder on the demos' images into work_dir/autoencoder.pt
   /// (with autoencoder_report.json) unless config.encoder_path or that file
   /// already exists; then config.encoder_path names it.
@@ -50,7 +38,8 @@ class VisualTask final : public Task {
   void validate_data(const datasets::Dataset& data, const std::string& source) const override;
 
   /// A PNG grid of the first images of `data` with their goals written under them.
-  void write_contact_sheet(const datasets::Dataset& data, const std::string& png_path, int count = 24) const;
+  void write_preview(const datasets::Dataset& data, const std::string& png_path, int count = 24) const override;
+  const DataPreview* data_preview() const override { return this; }
 
  private:
   VisualTaskConfig c_;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -65,6 +66,94 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
       {"validation_rows", n_val},
   };
   return j.dump(2) + "\n";
+}
+
+namespace {
+
+template <class T>
+T value_of(const nlohmann::json& j, const std::string& key, const std::string& source) {
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(fmt::format("{}: key '{}' has the wrong type ({})", source, key, j.at(key).dump()));
+  }
+}
+
+}  // namespace
+
+void apply_config_json(TrainRunConfig& c, const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
+  }
+  if (!j.is_object()) throw InputError(source + ": expected a JSON object of settings");
+  auto& t = c.trainer;
+  for (const auto& [key, value] : j.items()) {
+    auto get_string = [&] { return value_of<std::string>(j, key, source); };
+    auto get_double = [&] { return value_of<double>(j, key, source); };
+    auto get_doubles = [&] { return value_of<std::vector<double>>(j, key, source); };
+    auto get_int = [&] {
+      if (!value.is_number_integer()) throw InputError(fmt::format("{}: key '{}' must be an integer, got {}", source, key, value.dump()));
+      return value.get<int64_t>();
+    };
+    try {
+      if (key == "task") c.task = get_string();
+      else if (key == "algorithm") c.algorithm_label = get_string();
+      else if (key == "loss") {
+        c.algorithm = get_string();
+        if (c.algorithm != "bc" && c.algorithm != "stable_bc")
+          throw InputError(fmt::format("{}: key 'loss' must be bc or stable_bc, got '{}'", source, c.algorithm));
+      }
+      else if (key == "loss_form") {
+        const auto form = loss::parse_loss_form(get_string());
+        if (form != loss::LossForm::kBC) c.model_based = form == loss::LossForm::kModelBased;
+      } else if (key == "dynamics") c.dynamics = get_string();
+      else if (key == "hidden") c.hidden = value_of<std::vector<int64_t>>(j, key, source);
+      else if (key == "activation") c.activation = models::parse_activation(get_string());
+      else if (key == "normalization") {
+        const auto n = get_string();
+        if (n != "fixed") c.normalization = parse_normalization(n);
+      } else if (key == "input_mean") c.input_mean = get_doubles();
+      else if (key == "input_std") c.input_std = get_doubles();
+      else if (key == "output_scale") c.output_scale = get_doubles();
+      else if (key == "output_offset") c.output_offset = get_doubles();
+      else if (key == "lambda1_a2") t.loss.lambda_a2 = get_double();
+      else if (key == "lambda2_eig") t.loss.lambda_eig = get_double();
+      else if (key == "eig_reduction") t.loss.eigen.reduction = loss::parse_reduction(get_string());
+      else if (key == "lr") t.lr = get_double();
+      else if (key == "weight_decay") t.weight_decay = get_double();
+      else if (key == "epochs") t.epochs = get_int();
+      else if (key == "batch_size") t.batch_size = get_int();
+      else if (key == "val_fraction") c.val_fraction = get_double();
+      else if (key == "encoder") c.encoder_path = get_string();
+      else if (key == "seed") {
+        if (!value.is_number_unsigned())
+          throw InputError(fmt::format("{}: key 'seed' must be a non-negative integer, got {}", source, value.dump()));
+        c.seed = value.get<uint64_t>();
+      } else if (key == "train_rows" || key == "validation_rows") continue;  // the data's, not settings
+      else throw InputError(fmt::format("{}: unknown key '{}'", source, key));
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      if (what.rfind(source, 0) == 0) throw;
+      throw InputError(fmt::format("{}: key '{}': {}", source, key, what));
+    }
+  }
+  const bool fixed = j.contains("normalization") && j.at("normalization") == "fixed";
+  if (fixed && c.input_mean.empty())
+    throw InputError(source + ": normalization 'fixed' needs input_mean and input_std");
+  if (j.contains("normalization") && !fixed) c.input_mean.clear(), c.input_std.clear();
+  if (t.epochs <= 0) throw InputError(fmt::format("{}: key 'epochs' must be positive, got {}", source, t.epochs));
+  if (t.batch_size < 0)
+    throw InputError(fmt::format("{}: key 'batch_size' must be >= 0, got {}", source, t.batch_size));
+  if (!(t.lr > 0)) throw InputError(fmt::format("{}: key 'lr' must be positive, got {}", source, t.lr));
+  for (auto [name, v] : {std::pair<const char*, double>{"lambda1_a2", t.loss.lambda_a2},
+                         {"lambda2_eig", t.loss.lambda_eig}, {"weight_decay", t.weight_decay}})
+    if (!(v >= 0) || !std::isfinite(v))
+      throw InputError(fmt::format("{}: key '{}' must be a finite number >= 0, got {}", source, name, v));
+  if (!(c.val_fraction >= 0 && c.val_fraction <= 0.95))
+    throw InputError(fmt::format("{}: key 'val_fraction' must be in 0..0.95, got {}", source, c.val_fraction));
 }
 
 TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std::ostream* log) {

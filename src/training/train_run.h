@@ -56,8 +56,16 @@ void resolve_algorithm(TrainRunConfig& config);
 TrainRunResult run_training(TrainRunConfig config, const datasets::Dataset& data,
                             std::ostream* log);
 
-/// The resolved configuration as JSON text.
+/// The resolved configuration as JSON text (what a run writes as config.json).
 std::string config_json(const TrainRunConfig& config, int64_t batch_size, int64_t n_train,
                         int64_t n_val);
+
+/// Applies a configuration in config_json's format (a run's config.json, or
+/// any subset of its keys) over `config`: each key present replaces its
+/// setting. train_rows and validation_rows describe the run's data and are
+/// not settings. InputError naming `source` and the key for an unknown key, a
+/// value of the wrong type or an impossible combination. Fed back with the
+/// same data, a run's config.json reproduces the run bit for bit.
+void apply_config_json(TrainRunConfig& config, const std::string& json_text, const std::string& source);
 
 }  // namespace stablebc::training

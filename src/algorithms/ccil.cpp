@@ -1,0 +1,21 @@
+// CCIL (Ke et al. 2023) in the reference's form for the known dynamics
+// x(t+1) = x(t) + u: BC on the demonstrations and their perturbed copies.
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/augment/ccil.h"
+
+namespace stablebc::algorithms {
+
+Algorithm ccil() {
+  Algorithm a;
+  a.name = "ccil";
+  a.label = "CCIL";
+  a.description = "BC on the demonstrations augmented with corrective labels (known dynamics)";
+  a.transform = [](const datasets::Dataset& demos, uint64_t seed) {
+    return augment::ccil_augment(demos, augment::CcilOptions{}, seed);
+  };
+  a.compared_with = {"bc", "stable_bc"};
+  a.learned_dynamics_variant = "ccil_learned";
+  return a;
+}
+
+}  // namespace stablebc::algorithms

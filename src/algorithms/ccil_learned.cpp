@@ -1,0 +1,21 @@
+// CCIL as its paper describes it for unknown dynamics: corrective labels from
+// a learned, Lipschitz-regularised dynamics model.
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/augment/ccil_learned.h"
+
+namespace stablebc::algorithms {
+
+Algorithm ccil_learned() {
+  Algorithm a;
+  a.name = "ccil_learned";
+  a.label = "CCIL (learned dynamics)";
+  a.description = "BC on CCIL's corrective labels from a learned dynamics model";
+  a.transform = [](const datasets::Dataset& demos, uint64_t seed) {
+    return augment::ccil_learned_augment(demos, augment::LearnedCcilOptions{}, seed);
+  };
+  a.compared_with = {"bc", "stable_bc", "ccil"};
+  a.relative_cost = 2.0;
+  return a;
+}
+
+}  // namespace stablebc::algorithms

@@ -1,0 +1,19 @@
+// Model-free Stable-BC with the eigenvalue term alone (lambda1 = 0): which term
+// of the loss does what.
+#include "stablebc/algorithms/algorithm.h"
+
+namespace stablebc::algorithms {
+
+Algorithm stable_bc_no_a2() {
+  Algorithm a;
+  a.name = "stable_bc_no_a2";
+  a.label = "Stable-BC (eigenvalue term only)";
+  a.description = "Stable-BC without the ||A2|| term (lambda1 = 0)";
+  a.loss = Loss::kStableBC;
+  a.a2_term = false;
+  a.compared_with = {"bc", "stable_bc"};
+  a.relative_cost = 3.0;
+  return a;
+}
+
+}  // namespace stablebc::algorithms

@@ -1,0 +1,180 @@
+#include "stablebc/experiments/data_plan.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <ostream>
+#include <sstream>
+
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/datasets/csv_format.h"
+#include "stablebc/experiments/reproduce.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Every run collects its own demonstrations, shared by the algorithms of its (demos, rep).
+class FreshDemos final : public DataPlan {
+ public:
+  FreshDemos(const tasks::Task& task, uint64_t seed) : task_(task), seed_(seed) {}
+  RunData data(const RunKey& key, DataStore& store) const override {
+    const auto start = Clock::now();
+    RunData d;
+    d.seed = data_seed(seed_, key.demos, key.rep);
+    const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", store.out_dir(), key.demos, key.rep);
+    auto lock = store.lock_for(path);
+    std::lock_guard<std::mutex> guard(*lock);
+    if (fs::exists(path)) {
+      d.demos = datasets::load_csv(path, task_.csv_options());
+    } else {
+      d.demos = task_.collect(key.demos, d.seed, nullptr);
+      datasets::save_csv(d.demos, path);
+    }
+    d.seconds = seconds_since(start);
+    return d;
+  }
+
+ private:
+  const tasks::Task& task_;
+  uint64_t seed_;
+};
+
+// One pool per repetition, as large as the grid's largest count; a run takes
+// its first episodes. The pool is the expert's demonstrations (nested tasks)
+// or the rounds an algorithm collects itself.
+class NestedPool final : public DataPlan {
+ public:
+  NestedPool(const tasks::Task& task, const algorithms::Algorithm* own, std::vector<int64_t> rounds,
+             uint64_t seed, int64_t learner_epochs)
+      : task_(task), own_(own), rounds_(std::move(rounds)), seed_(seed), learner_epochs_(learner_epochs) {
+    std::sort(rounds_.begin(), rounds_.end());
+    rounds_.erase(std::unique(rounds_.begin(), rounds_.end()), rounds_.end());
+    name_ = "expert";
+    if (own_) {
+      name_ = own_->name + "_rounds";
+      for (size_t i = 0; i < rounds_.size(); ++i) name_ += (i ? "-" : "") + std::to_string(rounds_[i]);
+    }
+  }
+
+  RunData data(const RunKey& key, DataStore& store) const override {
+    const auto start = Clock::now();
+    RunData d;
+    d.seed = data_seed(seed_, 0, key.rep) ^ (own_ ? 0xda27ull : 0ull);
+    const std::string path = fmt::format("{}/data/{}_rep{}.csv", store.out_dir(), name_, key.rep);
+    auto lock = store.lock_for(path);
+    std::lock_guard<std::mutex> guard(*lock);
+    datasets::Dataset pool;
+    if (fs::exists(path)) pool = datasets::load_csv(path, task_.csv_options());
+    if (!pool.x.defined() || pool.num_episodes() < key.demos) {
+      store.log(fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name_,
+                            key.rep, rounds_.back(), key.id()));
+      pool = own_ ? task_.round_collection()->collect_rounds(
+                        rounds_, d.seed, fmt::format("{}/data/{}_rep{}_work", store.out_dir(), name_, key.rep),
+                        learner_epochs_, nullptr)
+                  : task_.collect(rounds_.back(), d.seed, nullptr);
+      datasets::save_csv(pool, path);
+      store.log(fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start)));
+    }
+    d.demos = datasets::first_episodes(pool, key.demos);
+    d.seconds = seconds_since(start);
+    return d;
+  }
+
+ private:
+  const tasks::Task& task_;
+  const algorithms::Algorithm* own_;  // null: the expert's demonstrations
+  std::vector<int64_t> rounds_;
+  uint64_t seed_;
+  int64_t learner_epochs_;
+  std::string name_;
+};
+
+// One recording per subject, shared by every run that uses it; a run draws
+// its amount from the pooled recordings of its repetition's subjects.
+class SubjectPools final : public DataPlan {
+ public:
+  SubjectPools(const tasks::Task& task, uint64_t seed)
+      : task_(task), subjects_(*task.subject_recordings()), seed_(seed) {}
+
+  RunData data(const RunKey& key, DataStore& store) const override {
+    const auto start = Clock::now();
+    datasets::Dataset pooled;
+    for (int64_t subject : subjects_.subjects_for(key.demos, key.rep)) {
+      auto recording = recording_of(subject, key, store);
+      if (pooled.size() > 0) {  // keep episode ids unique across subjects (rallies, not people, repeat)
+        const int64_t offset = *std::max_element(pooled.episode.begin(), pooled.episode.end()) + 1;
+        for (auto& e : recording.episode) e += offset;
+        pooled = datasets::concat(pooled, recording);
+      } else {
+        pooled = recording;
+      }
+    }
+    RunData d;
+    d.seed = data_seed(seed_, key.demos, key.rep);
+    d.demos = subjects_.take_amount(pooled, key.demos, d.seed, store.out_dir() + "/data");
+    d.seconds = seconds_since(start);
+    return d;
+  }
+
+ private:
+  datasets::Dataset recording_of(int64_t subject, const RunKey& key, DataStore& store) const {
+    const std::string path = fmt::format("{}/data/subject{}.csv", store.out_dir(), subject + 1);
+    auto lock = store.lock_for(path);
+    std::lock_guard<std::mutex> guard(*lock);
+    if (fs::exists(path)) return datasets::load_csv(path, task_.csv_options());
+    store.log(fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id()));
+    std::ostringstream report;
+    auto recording = subjects_.record_subject(subject, subjects_.recording_amount(), data_seed(seed_, 0, subject),
+                                              &report);
+    datasets::save_csv(recording, path);
+    write_text_atomically(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1), report.str());
+    return recording;
+  }
+
+  const tasks::Task& task_;
+  const tasks::SubjectRecordings& subjects_;
+  uint64_t seed_;
+};
+
+}  // namespace
+
+DataStore::DataStore(std::string out_dir, std::ostream& log, std::mutex& log_mutex)
+    : out_dir_(std::move(out_dir)), log_(log), log_mutex_(log_mutex) {}
+
+std::shared_ptr<std::mutex> DataStore::lock_for(const std::string& path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto& m = locks_[path];
+  if (!m) m = std::make_shared<std::mutex>();
+  return m;
+}
+
+void DataStore::log(const std::string& line) {
+  std::lock_guard<std::mutex> lock(log_mutex_);
+  log_ << line;
+  log_.flush();
+}
+
+std::unique_ptr<DataPlan> make_data_plan(const tasks::Task& task, const algorithms::Algorithm& algorithm,
+                                         const std::vector<int64_t>& demo_counts, uint64_t seed,
+                                         int64_t learner_epochs) {
+  if (task.subject_recordings()) return std::make_unique<SubjectPools>(task, seed);
+  if (algorithm.data == algorithms::DataSource::kOwnRounds) {
+    if (!task.round_collection())
+      throw UsageError("task " + task.name() + " cannot collect the rounds that '" + algorithm.name + "' needs");
+    return std::make_unique<NestedPool>(task, &algorithm, demo_counts, seed, learner_epochs);
+  }
+  if (task.nested_demos()) return std::make_unique<NestedPool>(task, nullptr, demo_counts, seed, learner_epochs);
+  return std::make_unique<FreshDemos>(task, seed);
+}
+
+}  // namespace stablebc::experiments
