@@ -7,20 +7,21 @@
 #include <set>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
 
 namespace stablebc::datasets {
 
 Split split_by_episode(const Dataset& data, double val_fraction, uint64_t seed) {
   if (!(val_fraction >= 0.0 && val_fraction < 1.0))
-    throw std::invalid_argument("validation fraction must be in [0, 1), got " +
+    throw InputError("validation fraction must be in [0, 1), got " +
                                 std::to_string(val_fraction));
   if (val_fraction == 0.0) return {data, data.select({})};
   const std::set<int64_t> ids_set(data.episode.begin(), data.episode.end());
   const std::vector<int64_t> ids(ids_set.begin(), ids_set.end());
   const int64_t n_ep = static_cast<int64_t>(ids.size());
   if (n_ep < 2)
-    throw std::invalid_argument("a validation split needs at least 2 episodes, the data has " +
+    throw InputError("a validation split needs at least 2 episodes, the data has " +
                                 std::to_string(n_ep));
   int64_t n_val = static_cast<int64_t>(std::llround(val_fraction * static_cast<double>(n_ep)));
   n_val = std::clamp<int64_t>(n_val, 1, n_ep - 1);
@@ -41,7 +42,7 @@ std::vector<int64_t> epoch_order(int64_t n, uint64_t seed, int64_t epoch) {
 
 std::vector<std::vector<int64_t>> make_batches(const std::vector<int64_t>& order,
                                                int64_t batch_size) {
-  if (batch_size <= 0) throw std::invalid_argument("batch size must be positive");
+  if (batch_size <= 0) throw InputError("batch size must be positive");
   std::vector<std::vector<int64_t>> batches;
   for (size_t start = 0; start < order.size(); start += static_cast<size_t>(batch_size)) {
     const size_t end = std::min(order.size(), start + static_cast<size_t>(batch_size));

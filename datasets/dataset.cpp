@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "stablebc/common/error.h"
+
 namespace stablebc::datasets {
 
 torch::Tensor Dataset::state() const { return torch::cat({x, y}, /*dim=*/1); }
@@ -41,7 +43,7 @@ Dataset first_episodes(const Dataset& data, int64_t count) {
     rows.push_back(r);
   }
   if (static_cast<int64_t>(kept.size()) < count)
-    throw std::invalid_argument("dataset has " + std::to_string(kept.size()) + " episodes, " +
+    throw InputError("dataset has " + std::to_string(kept.size()) + " episodes, " +
                                 std::to_string(count) + " requested");
   return data.select(rows);
 }
@@ -50,13 +52,13 @@ void Dataset::validate() const {
   const int64_t n = size();
   for (const auto* tensor : {&x, &y, &u}) {
     if (!tensor->defined() || tensor->dim() != 2 || tensor->size(0) != n)
-      throw std::invalid_argument("dataset: x, y and u must be 2-D with " +
+      throw InputError("dataset: x, y and u must be 2-D with " +
                                   std::to_string(n) + " rows");
     if (tensor->scalar_type() != torch::kFloat64)
-      throw std::invalid_argument("dataset: tensors must be float64");
+      throw InputError("dataset: tensors must be float64");
   }
   if (static_cast<int64_t>(episode.size()) != n || static_cast<int64_t>(t.size()) != n)
-    throw std::invalid_argument("dataset: episode and t must have one entry per row");
+    throw InputError("dataset: episode and t must have one entry per row");
 }
 
 Dataset make_dataset(torch::Tensor x, torch::Tensor y, torch::Tensor u,
@@ -82,7 +84,7 @@ Dataset concat(const Dataset& a, const Dataset& b) {
   if (a.size() == 0) return b;
   if (b.size() == 0) return a;
   if (a.nx() != b.nx() || a.ny() != b.ny() || a.nu() != b.nu())
-    throw std::invalid_argument("dataset: cannot concatenate datasets of different dimensions");
+    throw InputError("dataset: cannot concatenate datasets of different dimensions");
   Dataset d;
   d.x = torch::cat({a.x, b.x});
   d.y = torch::cat({a.y, b.y});

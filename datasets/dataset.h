@@ -30,7 +30,7 @@ struct Dataset {
   /// Number of distinct episode ids.
   int64_t num_episodes() const;
 
-  /// Throws std::invalid_argument if the fields disagree in size or dtype.
+  /// Throws InputError if the fields disagree in size or dtype.
   void validate() const;
 };
 
@@ -39,7 +39,7 @@ Dataset make_dataset(torch::Tensor x, torch::Tensor y, torch::Tensor u,
                      std::vector<int64_t> episode = {}, std::vector<int64_t> t = {});
 
 /// The rows of the first `count` distinct episodes, in order of first
-/// appearance (a prefix of nested demonstrations). std::invalid_argument if
+/// appearance (a prefix of nested demonstrations). InputError if
 /// the dataset has fewer episodes.
 Dataset first_episodes(const Dataset& data, int64_t count);
 

@@ -14,9 +14,9 @@
 namespace stablebc {
 namespace {
 
-using envs::Vec2d;
+using envs::Vec2;
 
-double speed(const Vec2d& v) { return std::hypot(v[0], v[1]); }
+double speed(const Vec2& v) { return std::hypot(v[0], v[1]); }
 
 TEST(AirHockeyTable, ClipsCommandsAsTheReference) {
   const envs::AirHockeyTableConfig c;
@@ -94,7 +94,7 @@ TEST(AirHockeyTable, PaddleStaysInItsWorkspace) {
   envs::AirHockeyTable table;
   const auto& c = table.config();
   table.reset({1.3, 0.2}, {0, 0}, {0.5, 0.0});
-  const Vec2d pushes[] = {{1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  const Vec2 pushes[] = {{1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
   for (const auto& u : pushes)
     for (int k = 0; k < 60; ++k) {
       table.step(u);
@@ -108,7 +108,7 @@ TEST(AirHockeyTable, PaddleStaysInItsWorkspace) {
 TEST(AirHockeyCamera, PixelMappingInvertsAndPutsTheTableInView) {
   const envs::AirHockeyCameraConfig cam;
   const envs::AirHockeyTableConfig t;
-  for (const Vec2d p : {Vec2d{0.4, 0.1}, Vec2d{1.3, -0.24}, Vec2d{0.9, 0.0}}) {
+  for (const Vec2 p : {Vec2{0.4, 0.1}, Vec2{1.3, -0.24}, Vec2{0.9, 0.0}}) {
     const auto back = envs::to_table(cam, envs::to_pixel(cam, p));
     EXPECT_NEAR(back[0], p[0], 1e-12);
     EXPECT_NEAR(back[1], p[1], 1e-12);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "stablebc/common/error.h"
 #include "stablebc/datasets/batching.h"
 
 namespace stablebc::datasets {
@@ -28,7 +29,7 @@ TEST(Batching, SplitKeepsEpisodesWholeAndIsSeeded) {
   const auto again = split_by_episode(d, 0.2, 5);
   EXPECT_EQ(again.validation.episode, s.validation.episode);
   EXPECT_EQ(split_by_episode(d, 0.0, 5).validation.size(), 0);
-  EXPECT_THROW(split_by_episode(episodes_dataset(1, 4), 0.2, 0), std::invalid_argument);
+  EXPECT_THROW(split_by_episode(episodes_dataset(1, 4), 0.2, 0), InputError);
 }
 
 TEST(Batching, EpochOrderIsAPermutationFixedBySeedAndEpoch) {

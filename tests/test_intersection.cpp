@@ -5,6 +5,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
 #include "stablebc/envs/intersection.h"
+#include "stablebc/experts/intersection_expert.h"
 #include "stablebc/tasks/intersection_task.h"
 #include "tests/support/test_support.h"
 
@@ -29,7 +30,7 @@ TEST(Intersection, ExpertDrivesTowardsItsGoal) {
   for (int k = 0; k < 50; ++k) {
     env.reset(rng);
     const double before = (env.car() - env.config().car_goal).norm();
-    while (!env.done()) env.step(env.car_expert_action(rng), rng);
+    while (!env.done()) env.step(experts::intersection_car_action(env, rng), rng);
     progress += before - (env.car() - env.config().car_goal).norm();
   }
   // At most 1 m per step: 20 steps bring the car at most 20 m closer.

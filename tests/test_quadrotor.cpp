@@ -122,24 +122,23 @@ TEST(QuadrotorTask, DemonstrationsAreNestedAndOnlySuccessful) {
   EXPECT_TRUE(torch::equal(prefix.x, one.x));
   EXPECT_TRUE(torch::equal(prefix.u, one.u));
   EXPECT_NE(log.str().find("expert reached the goal from"), std::string::npos);
-  EXPECT_THROW(datasets::first_episodes(two, 3), std::invalid_argument);
+  EXPECT_THROW(datasets::first_episodes(two, 3), InputError);
 }
 
 TEST(QuadrotorTask, DartRoundsAreNestedAndTheFirstIsThePlainExpert) {
   auto task = small_task();
   TempDir dir;
   const auto plain = task.collect(2, 9, nullptr);
-  auto rounds = task.collection_rounds("dart", 12);
+  auto rounds = task.rounds_for(12);
   EXPECT_EQ(rounds, (std::vector<int64_t>{5, 10, 12}));
   const auto& quick = task;  // 3-epoch learners: the plumbing, not the noise level
-  const auto dart = quick.collect_own("dart", {2, 3}, 9, dir.file("work"), 3, nullptr);
+  const auto dart = quick.collect_rounds({2, 3}, 9, dir.file("work"), 3, nullptr);
   EXPECT_EQ(dart.num_episodes(), 3);
   const auto first = datasets::first_episodes(dart, 2);
   EXPECT_TRUE(torch::equal(first.x, plain.x));  // Sigma = 0 in the first round
   EXPECT_TRUE(std::filesystem::exists(dir.file("work/learner_round1/policy.pt")));
   EXPECT_FALSE(std::filesystem::exists(dir.file("work/learner_round2")));  // no learner after the last round
-  EXPECT_THROW(quick.collect_own("dart", {2, 1}, 9, dir.file("w2"), 3, nullptr), UsageError);
-  EXPECT_THROW(quick.collect_own("bc", {1}, 9, dir.file("w3"), 3, nullptr), UsageError);
+  EXPECT_THROW(quick.collect_rounds({2, 1}, 9, dir.file("w2"), 3, nullptr), UsageError);
 }
 
 TEST(QuadrotorTask, EvaluationCountsEveryOutcome) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/stats/summary.h"
 
@@ -80,8 +81,8 @@ TEST(RmAnova, HandWorkedTwoByThreeExample) {
 }
 
 TEST(RmAnova, RefusesRaggedTables) {
-  EXPECT_THROW(stats::rm_anova_two_way({{{1, 2}, {3, 4}}}), std::invalid_argument);  // one subject
-  EXPECT_THROW(stats::rm_anova_two_way({{{1, 2}, {3, 4}}, {{1, 2}, {3}}}), std::invalid_argument);
+  EXPECT_THROW(stats::rm_anova_two_way({{{1, 2}, {3, 4}}}), InputError);  // one subject
+  EXPECT_THROW(stats::rm_anova_two_way({{{1, 2}, {3, 4}}, {{1, 2}, {3}}}), InputError);
 }
 
 }  // namespace

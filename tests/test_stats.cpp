@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "stablebc/common/error.h"
 #include "stablebc/stats/summary.h"
 
 namespace stablebc::stats {
@@ -39,7 +40,7 @@ TEST(Stats, PairedTTestTextbookExample) {
 TEST(Stats, DegenerateDifferences) {
   EXPECT_EQ(paired_t_test({1, 2}, {1, 2}).p, 1.0);
   EXPECT_EQ(paired_t_test({2, 3}, {1, 2}).p, 0.0);
-  EXPECT_THROW(paired_t_test({1}, {2}), std::invalid_argument);
+  EXPECT_THROW(paired_t_test({1}, {2}), InputError);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "stablebc/dynamics/quadrotor_model.h"
+
 namespace stablebc::dynamics {
 
 torch::Tensor Quadrotor::f(const torch::Tensor& x, const torch::Tensor& u) const {
@@ -12,9 +14,9 @@ torch::Tensor Quadrotor::f(const torch::Tensor& x, const torch::Tensor& u) const
   auto thrust = u.index({Slice(), 0});
   auto roll = u.index({Slice(), 1});
   auto pitch = u.index({Slice(), 2});
-  auto a = torch::stack({kGravity * torch::tan(pitch), -kGravity * torch::tan(roll),
-                         thrust - kGravity},
-                        /*dim=*/1);
+  const auto [ax, ay, az] =
+      quadrotor_acceleration(thrust, roll, pitch, kGravity, [](const torch::Tensor& t) { return torch::tan(t); });
+  auto a = torch::stack({ax, ay, az}, /*dim=*/1);
   return torch::cat({v, a}, /*dim=*/1);
 }
 

@@ -24,12 +24,12 @@ void disc(cv::Mat& img, const cv::Point2d& centre, double radius_px, const cv::S
 
 }  // namespace
 
-cv::Point2d to_pixel(const AirHockeyCameraConfig& c, const Vec2d& p) {
+cv::Point2d to_pixel(const AirHockeyCameraConfig& c, const Vec2& p) {
   const double half_height_m = c.height / (2.0 * c.pixels_per_meter);
   return {(p[0] - c.view_min_x) * c.pixels_per_meter - 0.5, (half_height_m - p[1]) * c.pixels_per_meter - 0.5};
 }
 
-Vec2d to_table(const AirHockeyCameraConfig& c, const cv::Point2d& px) {
+Vec2 to_table(const AirHockeyCameraConfig& c, const cv::Point2d& px) {
   const double half_height_m = c.height / (2.0 * c.pixels_per_meter);
   return {(px.x + 0.5) / c.pixels_per_meter + c.view_min_x, half_height_m - (px.y + 0.5) / c.pixels_per_meter};
 }
@@ -54,7 +54,7 @@ AirHockeyCamera::AirHockeyCamera(AirHockeyCameraConfig config, const AirHockeyTa
     n[i] = static_cast<int16_t>(std::lround(c_.noise_sigma * standard_normal(rng_)));
 }
 
-cv::Mat AirHockeyCamera::render(const Vec2d& puck, const Vec2d& paddle) {
+cv::Mat AirHockeyCamera::render(const Vec2& puck, const Vec2& paddle) {
   cv::Mat frame = background_.clone();
   const double s = c_.pixels_per_meter;
   disc(frame, to_pixel(c_, paddle), table_.paddle_radius * s, c_.paddle);

@@ -27,8 +27,8 @@ struct AirHockeyCameraConfig {
 };
 
 /// Table position (m) <-> continuous pixel coordinates (column, row).
-cv::Point2d to_pixel(const AirHockeyCameraConfig& c, const Vec2d& table_position);
-Vec2d to_table(const AirHockeyCameraConfig& c, const cv::Point2d& pixel);
+cv::Point2d to_pixel(const AirHockeyCameraConfig& c, const Vec2& table_position);
+Vec2 to_table(const AirHockeyCameraConfig& c, const cv::Point2d& pixel);
 
 class AirHockeyCamera {
  public:
@@ -37,7 +37,7 @@ class AirHockeyCamera {
 
   const AirHockeyCameraConfig& config() const { return c_; }
   /// A frame with the puck and paddle at these table positions.
-  cv::Mat render(const Vec2d& puck, const Vec2d& paddle);
+  cv::Mat render(const Vec2& puck, const Vec2& paddle);
 
  private:
   AirHockeyCameraConfig c_;

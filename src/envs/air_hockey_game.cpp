@@ -40,7 +40,7 @@ void AirHockeyGame::observe() {
   }
 }
 
-GameStep AirHockeyGame::step(const Vec2d& u) {
+GameStep AirHockeyGame::step(const Vec2& u) {
   const auto events = table_.step(u);
   since_progress_ += 1.0 / c_.table.control_hz;
   GameStep s;

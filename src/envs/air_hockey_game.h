@@ -32,7 +32,7 @@ struct AirHockeyGameConfig {
   LaunchRange test_launch{20, 0.9, 1.5};   ///< wider angles, faster pucks: the covariate shift
   double launch_x = 1.15;                  ///< puck x0 at launch (m)
   double launch_max_abs_y = 0.12;          ///< lateral launch position range (m)
-  Vec2d paddle_home{0.45, 0.0};            ///< where rollouts start
+  Vec2 paddle_home{0.45, 0.0};            ///< where rollouts start
   double stall_seconds = 6.0;              ///< no hit for this long: the rally ends as a miss
   int max_hits = 25;                       ///< the paper's cap
 };
@@ -52,11 +52,11 @@ class AirHockeyGame {
   void start(const LaunchRange& range);
   /// After a miss: the puck relaunched, the paddle where it is.
   void relaunch(const LaunchRange& range);
-  GameStep step(const Vec2d& u);
+  GameStep step(const Vec2& u);
 
   /// What the robot sees: y = (puck pixel now, puck pixel one frame ago).
   std::array<double, 4> observation() const;
-  Vec2d paddle() const { return table_.paddle(); }
+  Vec2 paddle() const { return table_.paddle(); }
   const cv::Mat& frame() const { return frame_; }
   cv::Point2d tracked_pixel() const { return tracked_; }
   int hits() const { return hits_; }             // hits in the current rally

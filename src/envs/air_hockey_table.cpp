@@ -16,7 +16,7 @@ int AirHockeyTableConfig::substeps() const {
   return std::max(1, static_cast<int>(std::lround(1.0 / (control_hz * timestep))));
 }
 
-Vec2d command_velocity(const AirHockeyTableConfig& c, const Vec2d& u) {
+Vec2 command_velocity(const AirHockeyTableConfig& c, const Vec2& u) {
   auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
   return {std::clamp(c.command_x_scale * finite(u[0]), -c.command_x_limit, c.command_x_limit),
           std::clamp(finite(u[1]), -c.command_y_limit, c.command_y_limit)};
@@ -108,7 +108,7 @@ AirHockeyTable::AirHockeyTable(AirHockeyTableConfig config) : c_(config), mj_(st
 
 AirHockeyTable::~AirHockeyTable() = default;
 
-void AirHockeyTable::reset(const Vec2d& puck, const Vec2d& puck_velocity, const Vec2d& paddle) {
+void AirHockeyTable::reset(const Vec2& puck, const Vec2& puck_velocity, const Vec2& paddle) {
   mj_resetData(mj_->model, mj_->data);
   mjData* d = mj_->data;
   d->qpos[mj_->paddle_qpos] = std::clamp(paddle[0], c_.paddle_min_x, c_.paddle_max_x);
@@ -116,7 +116,7 @@ void AirHockeyTable::reset(const Vec2d& puck, const Vec2d& puck_velocity, const 
   place_puck(puck, puck_velocity);
 }
 
-void AirHockeyTable::place_puck(const Vec2d& puck, const Vec2d& puck_velocity) {
+void AirHockeyTable::place_puck(const Vec2& puck, const Vec2& puck_velocity) {
   mjData* d = mj_->data;
   d->qpos[mj_->puck_qpos] = puck[0];
   d->qpos[mj_->puck_qpos + 1] = puck[1];
@@ -125,10 +125,10 @@ void AirHockeyTable::place_puck(const Vec2d& puck, const Vec2d& puck_velocity) {
   mj_forward(mj_->model, mj_->data);
 }
 
-TableEvents AirHockeyTable::step(const Vec2d& u) {
+TableEvents AirHockeyTable::step(const Vec2& u) {
   const double period = 1.0 / c_.control_hz;
-  Vec2d v = command_velocity(c_, u);
-  const Vec2d p = paddle();
+  Vec2 v = command_velocity(c_, u);
+  const Vec2 p = paddle();
   // The workspace: never command a move that ends outside it.
   const double lo[2] = {c_.paddle_min_x, -c_.paddle_max_abs_y}, hi[2] = {c_.paddle_max_x, c_.paddle_max_abs_y};
   for (int k = 0; k < 2; ++k) {
@@ -155,16 +155,16 @@ TableEvents AirHockeyTable::step(const Vec2d& u) {
   return e;
 }
 
-Vec2d AirHockeyTable::puck() const {
+Vec2 AirHockeyTable::puck() const {
   return {mj_->data->qpos[mj_->puck_qpos], mj_->data->qpos[mj_->puck_qpos + 1]};
 }
-Vec2d AirHockeyTable::puck_velocity() const {
+Vec2 AirHockeyTable::puck_velocity() const {
   return {mj_->data->qvel[mj_->puck_dof], mj_->data->qvel[mj_->puck_dof + 1]};
 }
-Vec2d AirHockeyTable::paddle() const {
+Vec2 AirHockeyTable::paddle() const {
   return {mj_->data->qpos[mj_->paddle_qpos], mj_->data->qpos[mj_->paddle_qpos + 1]};
 }
-Vec2d AirHockeyTable::paddle_velocity() const {
+Vec2 AirHockeyTable::paddle_velocity() const {
   return {mj_->data->qvel[mj_->paddle_dof], mj_->data->qvel[mj_->paddle_dof + 1]};
 }
 double AirHockeyTable::time() const { return mj_->data->time; }

@@ -16,9 +16,9 @@
 #include <memory>
 #include <string>
 
-namespace stablebc::envs {
+#include "stablebc/envs/vec2.h"
 
-using Vec2d = std::array<double, 2>;
+namespace stablebc::envs {
 
 struct AirHockeyTableConfig {
   double near_x = 0.35;       ///< the open near end: a puck past it is a miss
@@ -44,7 +44,7 @@ struct AirHockeyTableConfig {
 };
 
 /// Paddle velocity (m/s) that a command u produces: the reference's clipping.
-Vec2d command_velocity(const AirHockeyTableConfig& c, const Vec2d& u);
+Vec2 command_velocity(const AirHockeyTableConfig& c, const Vec2& u);
 
 /// What happened during one control period.
 struct TableEvents {
@@ -65,17 +65,17 @@ class AirHockeyTable {
   static std::string mjcf(const AirHockeyTableConfig& c);
 
   /// Places puck and paddle (paddle at rest, clamped into its workspace).
-  void reset(const Vec2d& puck, const Vec2d& puck_velocity, const Vec2d& paddle);
+  void reset(const Vec2& puck, const Vec2& puck_velocity, const Vec2& paddle);
   /// Moves the puck only (the proctor's push after a miss); the paddle stays.
-  void place_puck(const Vec2d& puck, const Vec2d& puck_velocity);
+  void place_puck(const Vec2& puck, const Vec2& puck_velocity);
   /// One control period with command u (clipped by command_velocity); the
   /// paddle does not leave its workspace.
-  TableEvents step(const Vec2d& u);
+  TableEvents step(const Vec2& u);
 
-  Vec2d puck() const;
-  Vec2d puck_velocity() const;
-  Vec2d paddle() const;
-  Vec2d paddle_velocity() const;
+  Vec2 puck() const;
+  Vec2 puck_velocity() const;
+  Vec2 paddle() const;
+  Vec2 paddle_velocity() const;
   double time() const;  ///< simulated seconds since reset
 
  private:

@@ -2,7 +2,7 @@
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
-#include "stablebc/experts/boltzmann_expert.h"
+#include "stablebc/envs/boltzmann_choice.h"
 
 namespace stablebc::envs {
 namespace {
@@ -43,9 +43,9 @@ double Intersection::step(Vec2 u, std::mt19937_64& rng) {
   u = clip_norm(u, config_.max_speed);
   const double w_human = test_ == IntersectionTest::kNewHuman ? 0.0 : config_.interaction_weight;
   const Vec2 car = car_, human = human_;
-  experts::BoltzmannOptions opt;
+  BoltzmannOptions opt;
   opt.max_speed = config_.max_speed;
-  const Vec2 u_human = experts::boltzmann_action(
+  const Vec2 u_human = boltzmann_action(
       [&](Vec2 a) { return intersection_cost(human, a, car, config_.human_goal, w_human); }, rng, opt);
   const double cost = intersection_cost(car, u, human, config_.car_goal, config_.interaction_weight);
   car_ = car + u;
@@ -54,14 +54,5 @@ double Intersection::step(Vec2 u, std::mt19937_64& rng) {
   return cost;
 }
 
-Vec2 Intersection::car_expert_action(std::mt19937_64& rng) const {
-  experts::BoltzmannOptions opt;
-  opt.max_speed = config_.max_speed;
-  return experts::boltzmann_action(
-      [&](Vec2 a) {
-        return intersection_cost(car_, a, human_, config_.car_goal, config_.interaction_weight);
-      },
-      rng, opt);
-}
 
 }  // namespace stablebc::envs

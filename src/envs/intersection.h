@@ -40,7 +40,7 @@ struct IntersectionConfig {
 double intersection_cost(Vec2 self, Vec2 u, Vec2 other, Vec2 goal, double interaction_weight);
 
 /// One interaction. The car's action comes from outside (expert or policy);
-/// the human acts by its own Boltzmann expert.
+/// the human acts by a Boltzmann-rational choice (envs/boltzmann_choice.h).
 class Intersection {
  public:
   Intersection(IntersectionConfig config, IntersectionTest test);
@@ -56,8 +56,6 @@ class Intersection {
   /// cost for this step. `u` is clipped to the speed bound first.
   double step(Vec2 u, std::mt19937_64& rng);
 
-  /// The car's expert action at the current state (Boltzmann over sampled actions).
-  Vec2 car_expert_action(std::mt19937_64& rng) const;
 
   const IntersectionConfig& config() const { return config_; }
 

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
+#include "stablebc/dynamics/quadrotor_model.h"
 
 namespace stablebc::envs {
 
@@ -27,8 +29,8 @@ QuadAction clip_action(const QuadrotorRoomConfig& c, const QuadAction& u) {
 }
 
 QuadState euler_step(const QuadrotorRoomConfig& c, const QuadState& x, const QuadAction& u) {
-  const double ax = c.gravity * std::tan(u[2]), ay = -c.gravity * std::tan(u[1]),
-               az = u[0] - c.gravity;
+  const auto [ax, ay, az] =
+      dynamics::quadrotor_acceleration(u[0], u[1], u[2], c.gravity, [](double a) { return std::tan(a); });
   return {x[0] + c.dt * x[3], x[1] + c.dt * x[4], x[2] + c.dt * x[5],
           x[3] + c.dt * ax,   x[4] + c.dt * ay,   x[5] + c.dt * az};
 }
@@ -66,7 +68,7 @@ void QuadrotorRoom::reset(const QuadState& x) {
 }
 
 FlightStatus QuadrotorRoom::step(const QuadAction& u) {
-  if (done()) throw std::logic_error("QuadrotorRoom::step after the flight ended");
+  if (done()) throw InternalError("QuadrotorRoom::step after the flight ended");
   x_ = euler_step(c_, x_, clip_action(c_, u));
   ++t_;
   status_ = classify(c_, x_.data(), t_);

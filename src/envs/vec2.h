@@ -1,6 +1,8 @@
 #pragma once
 /// \file
-/// A plain 2-D vector for the planar tasks (intersection, visual point mass).
+/// The project's 2-D vector, for every planar quantity (the intersection's cars,
+/// the point mass, the air-hockey table's puck and paddle). OpenCV's points
+/// appear only where images are (the camera and the tracker).
 #include <cmath>
 
 namespace stablebc::envs {
@@ -11,6 +13,9 @@ struct Vec2 {
   Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
   Vec2 operator*(double s) const { return {x * s, y * s}; }
   double norm() const { return std::hypot(x, y); }
+  /// Component i (0: x, 1: y), for code written over both axes.
+  double& operator[](int i) { return i == 0 ? x : y; }
+  double operator[](int i) const { return i == 0 ? x : y; }
 };
 
 /// `v` rescaled to norm `bound` when it is longer (the tasks' action limit).

@@ -36,20 +36,20 @@ std::vector<PlayerParams> air_hockey_players() {
 AirHockeyPlayer::AirHockeyPlayer(PlayerParams params, const envs::AirHockeyTableConfig& table, uint64_t seed)
     : p_(params), table_(table), rng_(make_rng(seed, 0x91a7)) {}
 
-envs::Vec2d AirHockeyPlayer::act(const envs::Vec2d& paddle, const envs::Vec2d& puck) {
+envs::Vec2 AirHockeyPlayer::act(const envs::Vec2& paddle, const envs::Vec2& puck) {
   seen_.push_back(puck);
   while (static_cast<int>(seen_.size()) > p_.delay_frames + 2) seen_.pop_front();
   const size_t n = seen_.size();
   const size_t now = n >= static_cast<size_t>(p_.delay_frames) + 1 ? n - 1 - p_.delay_frames : 0;
-  const envs::Vec2d pos = seen_[now];
-  const envs::Vec2d prev = now > 0 ? seen_[now - 1] : pos;
+  const envs::Vec2 pos = seen_[now];
+  const envs::Vec2 prev = now > 0 ? seen_[now - 1] : pos;
   const double hz = table_.control_hz;
   const double vx = (pos[0] - prev[0]) * hz, vy = (pos[1] - prev[1]) * hz;
   // The delayed view, extrapolated to now as a person anticipates.
   const double lag = p_.delay_frames / hz;
   const double x_now = pos[0] + vx * lag;
   const double lane = table_.half_width - table_.puck_radius;
-  envs::Vec2d target{p_.home_x, 0.5 * pos[1]};
+  envs::Vec2 target{p_.home_x, 0.5 * pos[1]};
   const double reach = table_.paddle_max_x + table_.paddle_radius + table_.puck_radius;
   if (vx < -0.05) {
     const double t_cross = std::max(0.0, (x_now - p_.strike_x) / -vx);
@@ -61,15 +61,15 @@ envs::Vec2d AirHockeyPlayer::act(const envs::Vec2d& paddle, const envs::Vec2d& p
     const double y_meet = y_cross - p_.aim * (dy / norm) * (table_.paddle_radius + table_.puck_radius);
     // Commit forward only when lined up; otherwise keep sliding across.
     const bool lined_up = std::abs(paddle[1] - y_meet) < p_.align_tolerance;
-    target = t_cross > p_.strike_lead || !lined_up ? envs::Vec2d{p_.strike_x - p_.ready_back, y_meet}
-                                                   : envs::Vec2d{p_.strike_x + 0.15, y_meet};
+    target = t_cross > p_.strike_lead || !lined_up ? envs::Vec2{p_.strike_x - p_.ready_back, y_meet}
+                                                   : envs::Vec2{p_.strike_x + 0.15, y_meet};
   } else if (std::abs(vx) <= 0.05 && pos[0] < reach) {
     target = {pos[0] + 0.15, pos[1]};  // a slow puck within reach: push it away
   }
-  envs::Vec2d u{p_.gain * (target[0] - paddle[0]) / table_.command_x_scale, p_.gain * (target[1] - paddle[1])};
-  for (auto& v : u) {
-    v += p_.noise * standard_normal(rng_);
-    if (std::abs(v) < p_.dead_band) v = 0;
+  envs::Vec2 u{p_.gain * (target[0] - paddle[0]) / table_.command_x_scale, p_.gain * (target[1] - paddle[1])};
+  for (double* v : {&u.x, &u.y}) {
+    *v += p_.noise * standard_normal(rng_);
+    if (std::abs(*v) < p_.dead_band) *v = 0;
   }
   u[0] = std::clamp(u[0], -table_.command_x_limit / table_.command_x_scale,
                     table_.command_x_limit / table_.command_x_scale);

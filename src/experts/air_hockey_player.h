@@ -37,7 +37,7 @@ class AirHockeyPlayer {
   AirHockeyPlayer(PlayerParams params, const envs::AirHockeyTableConfig& table, uint64_t seed);
   /// The command u (the robot's units, before its clipping) for this frame,
   /// given the paddle and where the puck truly is now.
-  envs::Vec2d act(const envs::Vec2d& paddle, const envs::Vec2d& puck);
+  envs::Vec2 act(const envs::Vec2& paddle, const envs::Vec2& puck);
   /// Forget what was seen (a new rally).
   void reset() { seen_.clear(); }
 
@@ -45,7 +45,7 @@ class AirHockeyPlayer {
   PlayerParams p_;
   envs::AirHockeyTableConfig table_;
   std::mt19937_64 rng_;
-  std::deque<envs::Vec2d> seen_;  ///< puck positions, newest last
+  std::deque<envs::Vec2> seen_;  ///< puck positions, newest last
 };
 
 }  // namespace stablebc::experts

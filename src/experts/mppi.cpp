@@ -6,6 +6,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/quadrotor_model.h"
+
 namespace stablebc::experts {
 namespace {
 
@@ -79,9 +82,9 @@ auto tan_small(const T& x) {
 MppiExpert::MppiExpert(envs::QuadrotorRoomConfig room, MppiOptions options, uint64_t seed)
     : room_(std::move(room)), o_(options), seed_(seed) {
   if (o_.horizon <= 0 || o_.samples <= 0 || o_.chunk <= 0 || !(o_.temperature > 0))
-    throw std::invalid_argument("MppiExpert: horizon, samples, chunk and temperature must be positive");
+    throw InputError("MppiExpert: horizon, samples, chunk and temperature must be positive");
   if (room_.max_angle > 0.4 + 1e-12)
-    throw std::invalid_argument("MppiExpert: the rollouts' tan approximation needs max_angle <= 0.4");
+    throw InputError("MppiExpert: the rollouts' tan approximation needs max_angle <= 0.4");
   for (int64_t b = 0; b < o_.samples; b += o_.chunk) {
     Chunk c;
     c.begin = b;
@@ -156,9 +159,11 @@ void MppiExpert::rollout(Chunk& c, const envs::QuadState& x, uint64_t step) cons
     px += dt * vx;
     py += dt * vy;
     pz += dt * vz;
-    vx += (dt * g) * tan_small(pitch);
-    vy -= (dt * g) * tan_small(roll);
-    vz += dt * (thrust - g);
+    const auto [ax, ay, az] =
+        dynamics::quadrotor_acceleration(thrust, roll, pitch, g, [](const auto& a) { return tan_small(a); });
+    vx += dt * ax;
+    vy += dt * ay;
+    vz += dt * az;
     d2 = (px - room_.obstacles[0][0]).square() + (py - room_.obstacles[0][1]).square() +
          (pz - room_.obstacles[0][2]).square();
     for (size_t o = 1; o < room_.obstacles.size(); ++o) {

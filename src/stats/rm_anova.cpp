@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
+
 namespace stablebc::stats {
 
 double f_upper_tail(double f, double df1, double df2) {
@@ -35,15 +37,15 @@ FTest f_test(double ss, double df, double error_ss, double error_df) {
 
 RmAnova2 rm_anova_two_way(const std::vector<std::vector<std::vector<double>>>& y) {
   const size_t n = y.size();
-  if (n < 2) throw std::invalid_argument("repeated-measures ANOVA: need at least 2 subjects");
+  if (n < 2) throw InputError("repeated-measures ANOVA: need at least 2 subjects");
   const size_t a = y[0].size();
-  if (a < 2) throw std::invalid_argument("repeated-measures ANOVA: need at least 2 levels of factor A");
+  if (a < 2) throw InputError("repeated-measures ANOVA: need at least 2 levels of factor A");
   const size_t b = y[0][0].size();
-  if (b < 1) throw std::invalid_argument("repeated-measures ANOVA: need at least 1 level of factor B");
+  if (b < 1) throw InputError("repeated-measures ANOVA: need at least 1 level of factor B");
   for (const auto& s : y) {
-    if (s.size() != a) throw std::invalid_argument("repeated-measures ANOVA: ragged table (levels of A)");
+    if (s.size() != a) throw InputError("repeated-measures ANOVA: ragged table (levels of A)");
     for (const auto& row : s)
-      if (row.size() != b) throw std::invalid_argument("repeated-measures ANOVA: ragged table (levels of B)");
+      if (row.size() != b) throw InputError("repeated-measures ANOVA: ragged table (levels of B)");
   }
   // Marginal means.
   double grand = 0;

@@ -21,7 +21,7 @@ struct RmAnova2 {
 
 /// y[s][i][j]: subject s, level i of A, level j of B (all sizes equal; at
 /// least 2 subjects and 2 levels of A; B may have 1 level, then b and ab are
-/// empty). Throws std::invalid_argument for a ragged table.
+/// empty). Throws InputError for a ragged table.
 RmAnova2 rm_anova_two_way(const std::vector<std::vector<std::vector<double>>>& y);
 
 /// Upper-tail probability of the F distribution, P(F(df1, df2) > f); 1 for f <= 0.

@@ -8,12 +8,14 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "stablebc/common/error.h"
+
 namespace stablebc::stats {
 
 Interval wilson_interval(int64_t successes, int64_t n, double alpha) {
   if (n <= 0) return {};
   if (successes < 0 || successes > n || !(alpha > 0 && alpha < 1))
-    throw std::invalid_argument("wilson_interval: need 0 <= successes <= n and 0 < alpha < 1");
+    throw InputError("wilson_interval: need 0 <= successes <= n and 0 < alpha < 1");
   const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), alpha / 2));
   const double nn = static_cast<double>(n), p = static_cast<double>(successes) / nn;
   const double denom = 1 + z * z / nn;
@@ -38,7 +40,7 @@ double sem(const std::vector<double>& v) {
 
 TTest paired_t_test(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() != b.size() || a.size() < 2)
-    throw std::invalid_argument("paired_t_test: need two samples of the same size >= 2");
+    throw InputError("paired_t_test: need two samples of the same size >= 2");
   std::vector<double> d(a.size());
   for (size_t i = 0; i < a.size(); ++i) d[i] = a[i] - b[i];
   TTest r;

@@ -41,7 +41,7 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
     }
     const double mean = sum / static_cast<double>(batches.size());
     if (!std::isfinite(mean))
-      throw InputError(fmt::format("[{}] loss became non-finite at epoch {}", o.label, epoch));
+      throw TrainingDiverged(fmt::format("[{}] loss became non-finite at epoch {}", o.label, epoch));
     if (log && o.log_every > 0 && (epoch == 1 || epoch % o.log_every == 0 || epoch == o.epochs)) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       *log << fmt::format("[{}] epoch {:>5}/{}  mse {:.4g}  {} eta {}\n", o.label, epoch, o.epochs, mean,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "stablebc/common/error.h"
 #include "stablebc/datasets/dataset.h"
 #include "stablebc/models/policy.h"
 #include "stablebc/dynamics/dynamics.h"
@@ -41,11 +42,8 @@ struct EpochRecord {
   double seconds = 0;                ///< wall time since the start of training
 };
 
-/// Thrown when the loss becomes NaN or infinite; names the epoch, step and terms.
-class TrainingDiverged : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// Training that diverges throws TrainingDiverged (common/error.h).
+using stablebc::TrainingDiverged;
 
 /// The epoch records as CSV text (header: epoch,total,mse,eig,a2,val_mse,...).
 std::string history_csv(const std::vector<EpochRecord>& history);

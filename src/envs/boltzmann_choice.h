@@ -1,16 +1,17 @@
 #pragma once
 /// \file
-/// The simulated expert of the intersection task (spec section 1): sample
+/// A Boltzmann-rational choice of a planar action (spec section 1): sample
 /// candidate actions uniformly in [-1, 1]^2, clip them to the speed bound,
 /// score each with a cost, and pick one with probability proportional to
-/// exp(-beta * cost) (a Boltzmann-rational human).
+/// exp(-beta * cost). The intersection's human driver acts by it (part of the
+/// environment), and so does the car's expert (experts/intersection_expert.h).
 #include <cstdint>
 #include <functional>
 #include <random>
 
 #include "stablebc/envs/vec2.h"
 
-namespace stablebc::experts {
+namespace stablebc::envs {
 
 struct BoltzmannOptions {
   int64_t samples = 100;   ///< candidate actions per decision
@@ -18,7 +19,7 @@ struct BoltzmannOptions {
   double max_speed = 1.0;  ///< candidates longer than this are rescaled to it
 };
 
-envs::Vec2 boltzmann_action(const std::function<double(envs::Vec2)>& cost, std::mt19937_64& rng,
-                            const BoltzmannOptions& options = {});
+Vec2 boltzmann_action(const std::function<double(Vec2)>& cost, std::mt19937_64& rng,
+                      const BoltzmannOptions& options = {});
 
-}  // namespace stablebc::experts
+}  // namespace stablebc::envs

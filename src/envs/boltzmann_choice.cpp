@@ -1,4 +1,4 @@
-#include "stablebc/experts/boltzmann_expert.h"
+#include "stablebc/envs/boltzmann_choice.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,16 +6,15 @@
 
 #include "stablebc/common/random.h"
 
-namespace stablebc::experts {
+namespace stablebc::envs {
 
-envs::Vec2 boltzmann_action(const std::function<double(envs::Vec2)>& cost, std::mt19937_64& rng,
-                            const BoltzmannOptions& o) {
-  std::vector<envs::Vec2> candidates(static_cast<size_t>(o.samples));
+Vec2 boltzmann_action(const std::function<double(Vec2)>& cost, std::mt19937_64& rng, const BoltzmannOptions& o) {
+  std::vector<Vec2> candidates(static_cast<size_t>(o.samples));
   std::vector<double> logits(candidates.size());
   double best = -INFINITY;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const envs::Vec2 raw{2.0 * uniform01(rng) - 1.0, 2.0 * uniform01(rng) - 1.0};
-    candidates[i] = envs::clip_norm(raw, o.max_speed);
+    const Vec2 raw{2.0 * uniform01(rng) - 1.0, 2.0 * uniform01(rng) - 1.0};
+    candidates[i] = clip_norm(raw, o.max_speed);
     logits[i] = -o.beta * cost(candidates[i]);
     best = std::max(best, logits[i]);
   }
@@ -30,4 +29,4 @@ envs::Vec2 boltzmann_action(const std::function<double(envs::Vec2)>& cost, std::
   return candidates.back();
 }
 
-}  // namespace stablebc::experts
+}  // namespace stablebc::envs
