@@ -25,7 +25,7 @@ Split split_by_episode(const Dataset& data, double val_fraction, uint64_t seed) 
                                 std::to_string(n_ep));
   int64_t n_val = static_cast<int64_t>(std::llround(val_fraction * static_cast<double>(n_ep)));
   n_val = std::clamp<int64_t>(n_val, 1, n_ep - 1);
-  auto rng = make_rng(seed, /*stream=*/0x5e17);
+  auto rng = make_rng(seed, SeedPurpose::kValidationSplit);
   const auto order = permutation(rng, n_ep);
   std::set<int64_t> val_ids;
   for (int64_t i = 0; i < n_val; ++i) val_ids.insert(ids[order[i]]);
@@ -36,7 +36,7 @@ Split split_by_episode(const Dataset& data, double val_fraction, uint64_t seed) 
 }
 
 std::vector<int64_t> epoch_order(int64_t n, uint64_t seed, int64_t epoch) {
-  auto rng = make_rng(seed, static_cast<uint64_t>(epoch) + 1);
+  auto rng = make_rng(seed, SeedPurpose::kShuffle, {static_cast<uint64_t>(epoch)});
   return permutation(rng, n);
 }
 

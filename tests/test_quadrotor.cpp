@@ -96,7 +96,7 @@ TEST(Mppi, FliesAroundTheObstaclesToTheGoal) {
   tasks::QuadrotorTaskConfig c;
   c.mppi = small_mppi();
   for (uint64_t stream : {0, 1}) {
-    const auto f = tasks::fly_expert(c, 11, stream);
+    const auto f = tasks::fly_expert(c, 11, stream, 0);
     EXPECT_EQ(f.status, FlightStatus::kReached) << "stream " << stream << " after " << f.states.size();
     EXPECT_LT(f.states.size(), 600u);
     EXPECT_EQ(f.states.size(), f.actions.size());

@@ -159,12 +159,12 @@ void run_train(TrainArgs a) {
     if (a.seconds > 0) {  // e.g. air hockey: 15 s of a player's rows, drawn as the reference does
       const auto* subjects = task ? task->subject_recordings() : nullptr;
       if (!subjects) throw UsageError("--seconds is for --task air_hockey (its players' recordings)");
-      data = subjects->take_amount(data, a.seconds, config.seed ^ 0x5ec0, a.data);
+      data = subjects->take_amount(data, a.seconds, config.seed, a.data);
       std::cout << fmt::format("drew {} s of data: {} rows\n", a.seconds, data.size());
     }
   }
   if (task) {
-    data = task->training_data(alg, data, config.seed ^ 0xa5a5);
+    data = task->training_data(alg, data, config.seed);
     std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), alg, data.size());
   }
   if (task) task->prepare(config, data, a.out, &std::cout);  // e.g. the visual task's autoencoder

@@ -2,6 +2,7 @@
 
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 
 namespace stablebc::algorithms {
 
@@ -53,7 +54,7 @@ void Algorithm::configure(training::TrainRunConfig& c) const {
 }
 
 datasets::Dataset Algorithm::training_data(const datasets::Dataset& demos, uint64_t seed) const {
-  return transform ? transform(demos, seed) : demos;
+  return transform ? transform(demos, derive_seed(seed, SeedPurpose::kDataTransform)) : demos;
 }
 
 }  // namespace stablebc::algorithms

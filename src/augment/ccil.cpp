@@ -10,7 +10,7 @@ namespace stablebc::augment {
 datasets::Dataset ccil_augment(const datasets::Dataset& demos, const CcilOptions& o, uint64_t seed) {
   TORCH_CHECK(demos.nx() == demos.nu(), "ccil_augment: needs x(t+1) = x(t) + u (nx == nu), got nx = ",
               demos.nx(), ", nu = ", demos.nu());
-  auto rng = make_rng(seed, /*stream=*/0xcc11);
+  auto rng = make_rng(seed, SeedPurpose::kDataTransform);
   datasets::Dataset out = demos;
   const int64_t n = demos.size(), nx = demos.nx();
   for (int64_t c = 0; c < o.copies; ++c) {

@@ -5,6 +5,7 @@
 #include "stablebc/datasets/batching.h"
 #include "stablebc/models/policy.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/loss/closed_loop_jacobian.h"
 
 namespace stablebc::augment {
@@ -38,7 +39,7 @@ datasets::Dataset ccil_learned_augment(const datasets::Dataset& demos, const Lea
   const auto inputs = torch::cat({s, a}, 1);
 
   models::Policy model(models::PolicyOptions(ns + nu, 0, ns).hidden(o.hidden).activation(models::Activation::kTanh));
-  model->reset_parameters(models::make_generator(seed));
+  model->reset_parameters(models::make_generator(derive_seed(seed, SeedPurpose::kWeights)));
   const auto stats = datasets::column_stats(inputs.to(torch::kFloat64));
   model->set_input_normalization(stats.mean, stats.std);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(o.lr));

@@ -6,14 +6,19 @@
 #include <random>
 #include <vector>
 
+#include "stablebc/common/seed.h"
+
 namespace stablebc {
 
-/// A generator for stream `stream` of run `seed` (e.g. stream = epoch).
-inline std::mt19937_64 make_rng(uint64_t seed, uint64_t stream = 0) {
-  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
-                    static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32),
-                    0x5b1cu};
+/// A generator from a seed (derive one per purpose: common/seed.h).
+inline std::mt19937_64 make_rng(uint64_t seed) {
+  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32)};
   return std::mt19937_64(seq);
+}
+
+/// A generator for `purpose` (and `indices`) under `base`: make_rng(derive_seed(...)).
+inline std::mt19937_64 make_rng(uint64_t base, SeedPurpose purpose, std::initializer_list<uint64_t> indices = {}) {
+  return make_rng(derive_seed(base, purpose, indices));
 }
 
 /// Uniform integer in [0, n), by rejection (no modulo bias).

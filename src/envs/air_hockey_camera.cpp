@@ -35,7 +35,7 @@ Vec2 to_table(const AirHockeyCameraConfig& c, const cv::Point2d& px) {
 }
 
 AirHockeyCamera::AirHockeyCamera(AirHockeyCameraConfig config, const AirHockeyTableConfig& table, uint64_t seed)
-    : c_(config), table_(table), rng_(make_rng(seed, 0xca3e)) {
+    : c_(config), table_(table), rng_(make_rng(seed, SeedPurpose::kCameraNoise)) {
   if (c_.width < 16 || c_.height < 16 || !(c_.pixels_per_meter > 0) || !(c_.noise_sigma >= 0))
     throw InputError("air hockey camera: image size, scale and noise must be positive");
   background_ = cv::Mat(c_.height, c_.width, CV_8UC3, c_.rim);

@@ -7,7 +7,7 @@
 namespace stablebc::envs {
 
 AirHockeyGame::AirHockeyGame(AirHockeyGameConfig config, uint64_t seed)
-    : c_(config), table_(c_.table), camera_(c_.camera, c_.table, seed), rng_(make_rng(seed, 0x9a3e)) {
+    : c_(config), table_(c_.table), camera_(c_.camera, c_.table, seed), rng_(make_rng(seed, SeedPurpose::kGameLaunches)) {
   start(c_.demo_launch);
 }
 

@@ -10,6 +10,7 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/experiments/reproduce.h"
 
@@ -69,7 +70,8 @@ class NestedPool final : public DataPlan {
   RunData data(const RunKey& key, DataStore& store) const override {
     const auto start = Clock::now();
     RunData d;
-    d.seed = data_seed(seed_, 0, key.rep) ^ (own_ ? 0xda27ull : 0ull);
+    d.seed = derive_seed(seed_, own_ ? SeedPurpose::kOwnRounds : SeedPurpose::kNestedPool,
+                         {static_cast<uint64_t>(key.rep)});
     const std::string path = fmt::format("{}/data/{}_rep{}.csv", store.out_dir(), name_, key.rep);
     auto lock = store.lock_for(path);
     std::lock_guard<std::mutex> guard(*lock);
@@ -134,7 +136,8 @@ class SubjectPools final : public DataPlan {
     if (fs::exists(path)) return datasets::load_csv(path, task_.csv_options());
     store.log(fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id()));
     std::ostringstream report;
-    auto recording = subjects_.record_subject(subject, subjects_.recording_amount(), data_seed(seed_, 0, subject),
+    auto recording = subjects_.record_subject(subject, subjects_.recording_amount(),
+                                              derive_seed(seed_, SeedPurpose::kSubject, {static_cast<uint64_t>(subject)}),
                                               &report);
     datasets::save_csv(recording, path);
     write_text_atomically(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1), report.str());

@@ -22,6 +22,7 @@
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/experiments/data_plan.h"
 #include "stablebc/experiments/summary_report.h"
 
@@ -33,13 +34,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-uint64_t mix(uint64_t a, uint64_t b) {  // splitmix64 of a combined with b
-  uint64_t z = a * 0x9e3779b97f4a7c15ull + b + 0x632be59bd9b4e019ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
 }
 
 // Only an empty or missing folder, or one this tool made, can be --out.
@@ -111,7 +105,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
     task.prepare(config, demos, work, nullptr);
   }
   const auto train_start = Clock::now();
-  const auto data = task.training_data(key.algorithm, demos, r.data_seed ^ 0xa5a5);
+  const auto data = task.training_data(key.algorithm, demos, r.train_seed);
   const auto trained = training::run_training(config, data, nullptr);
   r.train_seconds = seconds_since(train_start);
   r.train_rows = data.size();
@@ -135,10 +129,14 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
 }  // namespace
 
 uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep) {
-  return mix(mix(base, 0xda7a), static_cast<uint64_t>(demos) * 1000 + static_cast<uint64_t>(rep));
+  return derive_seed(base, SeedPurpose::kRunData, {static_cast<uint64_t>(demos), static_cast<uint64_t>(rep)});
 }
-uint64_t train_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0x7a1), static_cast<uint64_t>(rep)); }
-uint64_t eval_seed(uint64_t base, int64_t rep) { return mix(mix(base, 0xe7a1), static_cast<uint64_t>(rep)); }
+uint64_t train_seed(uint64_t base, int64_t rep) {
+  return derive_seed(base, SeedPurpose::kRunTraining, {static_cast<uint64_t>(rep)});
+}
+uint64_t eval_seed(uint64_t base, int64_t rep) {
+  return derive_seed(base, SeedPurpose::kRunEvaluation, {static_cast<uint64_t>(rep)});
+}
 
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;

@@ -34,7 +34,7 @@ std::vector<PlayerParams> air_hockey_players() {
 }
 
 AirHockeyPlayer::AirHockeyPlayer(PlayerParams params, const envs::AirHockeyTableConfig& table, uint64_t seed)
-    : p_(params), table_(table), rng_(make_rng(seed, 0x91a7)) {}
+    : p_(params), table_(table), rng_(make_rng(seed, SeedPurpose::kPlayerNoise)) {}
 
 envs::Vec2 AirHockeyPlayer::act(const envs::Vec2& paddle, const envs::Vec2& puck) {
   seen_.push_back(puck);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/dynamics/quadrotor_model.h"
 
 namespace stablebc::experts {
@@ -14,6 +15,7 @@ namespace {
 
 using ArrayMap = Eigen::Map<Eigen::ArrayXf>;
 
+// The generator's state expansion from one seed (splitmix64, as xoshiro's authors seed it).
 uint64_t splitmix64(uint64_t& s) {
   uint64_t z = (s += 0x9e3779b97f4a7c15ull);
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -113,11 +115,8 @@ void MppiExpert::reset() {
 void MppiExpert::rollout(Chunk& c, const envs::QuadState& x, uint64_t step) const {
   const Eigen::Index n = c.size;
   const int64_t h = o_.horizon;
-  // This chunk's noise: its own stream of (seed, step, chunk).
-  uint64_t key = seed_ ^ 0x6d707069ull;
-  key = splitmix64(key) ^ step;
-  key = splitmix64(key) ^ static_cast<uint64_t>(c.begin);
-  Xoshiro8 rng(splitmix64(key));
+  // This chunk's noise: its own seed of (seed, step, chunk).
+  Xoshiro8 rng(derive_seed(seed_, SeedPurpose::kMppiSamples, {step, static_cast<uint64_t>(c.begin)}));
   rng.fill(c.bits.data(), c.bits.size());
   box_muller(c.bits.data(), c.u.data(), c.u.size());
   if (c.begin == 0)  // sample 0 is the nominal sequence itself

@@ -20,12 +20,6 @@
 namespace stablebc::tasks {
 namespace {
 
-// Random streams: players' recordings, evaluation rollouts and row sampling never share draws.
-constexpr uint64_t kPlayerStream = 0x9100;
-constexpr uint64_t kEvalStream = 0x9e00;
-constexpr uint64_t kSampleStream = 0x95a0;
-
-uint64_t stream_seed(uint64_t seed, uint64_t stream) { return make_rng(seed, stream)(); }
 
 // Draws the first rollout's tracked puck path and paddle path over an empty table.
 void write_paths_png(const envs::AirHockeyGameConfig& g, const std::vector<cv::Point2d>& puck,
@@ -100,9 +94,9 @@ datasets::Dataset AirHockeyTask::record_subject(int64_t player, int64_t seconds,
   if (seconds <= 0) throw UsageError(fmt::format("air_hockey: record a positive number of seconds, got {}", seconds));
   const double hz = c_.game.table.control_hz;
   const int64_t frames = static_cast<int64_t>(std::llround(static_cast<double>(seconds) * hz));
-  envs::AirHockeyGame game(c_.game, stream_seed(seed, kPlayerStream + static_cast<uint64_t>(player)));
+  envs::AirHockeyGame game(c_.game, derive_seed(seed, SeedPurpose::kSubjectGame, {static_cast<uint64_t>(player)}));
   experts::AirHockeyPlayer person(players_[static_cast<size_t>(player)], c_.game.table,
-                                  stream_seed(seed, kPlayerStream + 0x80 + static_cast<uint64_t>(player)));
+                                  derive_seed(seed, SeedPurpose::kSubjectPlayer, {static_cast<uint64_t>(player)}));
   auto x = torch::empty({frames, 2}, torch::kFloat64), y = torch::empty({frames, 4}, torch::kFloat64),
        u = torch::empty({frames, 2}, torch::kFloat64);
   double *xp = x.data_ptr<double>(), *yp = y.data_ptr<double>(), *up = u.data_ptr<double>();
@@ -149,7 +143,7 @@ datasets::Dataset AirHockeyTask::take_amount(const datasets::Dataset& recording,
     throw InputError(fmt::format("{}: {} s of data asked for ({} rows at {:.0f} Hz), but it holds {} rows ({:.1f} s)",
                                  source, amount, rows, hz, recording.size(),
                                  static_cast<double>(recording.size()) / hz));
-  auto rng = make_rng(seed, kSampleStream);
+  auto rng = make_rng(seed, SeedPurpose::kAmountDraw);
   auto order = permutation(rng, recording.size());
   order.resize(static_cast<size_t>(rows));
   std::sort(order.begin(), order.end());  // keep the rows in time order
@@ -274,7 +268,7 @@ EvalResult AirHockeyTask::evaluate_subject(int64_t player, const EvalOptions& o)
       [&](int64_t k) -> Controller {
         auto person = std::make_shared<experts::AirHockeyPlayer>(
             players_[static_cast<size_t>(player)], c_.game.table,
-            stream_seed(o.seed, kEvalStream + 0x8000 + static_cast<uint64_t>(k)));
+            derive_seed(o.seed, SeedPurpose::kSubjectRollout, {static_cast<uint64_t>(k)}));
         return [person](const envs::AirHockeyGame& game) { return person->act(game.paddle(), game.table().puck()); };
       },
       o);
@@ -302,7 +296,7 @@ EvalResult AirHockeyTask::evaluate_with(const std::function<Controller(int64_t)>
   for (int64_t k = 0; k < o.rollouts; ++k) {
     const bool first = k == 0;
     const auto& launches = o.test_case == 3 ? c_.game.demo_launch : c_.game.test_launch;
-    const auto roll = rollout(make(k), launches, stream_seed(o.seed, kEvalStream + static_cast<uint64_t>(k)),
+    const auto roll = rollout(make(k), launches, derive_seed(o.seed, SeedPurpose::kRollout, {static_cast<uint64_t>(k)}),
                               first ? video.get() : nullptr, first ? &puck_path : nullptr,
                               first ? &paddle_path : nullptr);
     hits.push_back(roll.hits);

@@ -11,10 +11,6 @@
 namespace stablebc::tasks {
 namespace {
 
-// Random streams: demonstrations and evaluation rollouts never share draws.
-constexpr uint64_t kCollectStream = 0x1c01;
-constexpr uint64_t kEvalStream = 0x1e00;
-
 struct Trajectory {
   std::vector<envs::Vec2> car, human;
 };
@@ -74,7 +70,7 @@ datasets::Dataset IntersectionTask::collect(int64_t demos, uint64_t seed, std::o
   std::vector<int64_t> episode(n), t(n);
   envs::Intersection env(env_, envs::IntersectionTest::kAsTrained);
   for (int64_t d = 0; d < demos; ++d) {
-    auto rng = make_rng(seed, kCollectStream + static_cast<uint64_t>(d));
+    auto rng = make_rng(seed, SeedPurpose::kDemonstration, {static_cast<uint64_t>(d)});
     env.reset(rng);
     while (!env.done()) {
       const int64_t r = d * steps + env.t();
@@ -120,8 +116,7 @@ EvalResult IntersectionTask::evaluate(models::ExportedPolicy& policy, const Eval
   float* s = state.data_ptr<float>();
   for (int64_t k = 0; k < o.rollouts; ++k) {
     // The same starts and human draws for every policy given the same seed.
-    auto rng = make_rng(o.seed, kEvalStream + 1000003ull * static_cast<uint64_t>(o.test_case) +
-                                    static_cast<uint64_t>(k));
+    auto rng = make_rng(o.seed, SeedPurpose::kRollout, {static_cast<uint64_t>(o.test_case), static_cast<uint64_t>(k)});
     env.reset(rng);
     Trajectory path;
     double total = 0;

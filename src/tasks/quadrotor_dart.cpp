@@ -12,6 +12,7 @@
 #include <ostream>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/tasks/quadrotor_task.h"
 
 namespace stablebc::tasks {
@@ -88,7 +89,7 @@ datasets::Dataset QuadrotorTask::collect_rounds(const std::vector<int64_t>& roun
     // The learner on the data so far (the task's BC settings), resumable.
     auto config = train_config("bc");
     config.algorithm_label = "dart_learner";
-    config.seed = seed ^ (0xd1a7ull + r);
+    config.seed = derive_seed(seed, SeedPurpose::kDartLearner, {r});
     config.out_dir = fmt::format("{}/learner_round{}", work_dir, r + 1);
     config.resume = true;
     if (learner_epochs > 0) config.trainer.epochs = learner_epochs;

@@ -11,28 +11,13 @@
 #include "stablebc/common/random.h"
 
 namespace stablebc::tasks {
-namespace {
-
-// Random streams: starts and DART's noise never share draws.
-constexpr uint64_t kStartStream = 0x9c01;
-constexpr uint64_t kNoiseStream = 0x9c02;
-constexpr uint64_t kAttemptStride = 1ull << 20;  // stream = demo + attempt * stride
-
-uint64_t expert_seed(uint64_t seed, uint64_t stream) {
-  uint64_t z = seed * 0x9e3779b97f4a7c15ull + stream * 0xbf58476d1ce4e5b9ull + 0x51ab;
-  z = (z ^ (z >> 31)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 29);
-}
-
-}  // namespace
-
-ExpertFlight fly_expert(const QuadrotorTaskConfig& config, uint64_t seed, uint64_t stream,
+ExpertFlight fly_expert(const QuadrotorTaskConfig& config, uint64_t seed, uint64_t demo, uint64_t attempt,
                         const std::vector<double>& noise_chol) {
-  auto start_rng = make_rng(seed, kStartStream + stream);
-  auto noise_rng = make_rng(seed, kNoiseStream + stream);
+  auto start_rng = make_rng(seed, SeedPurpose::kFlightStart, {demo, attempt});
+  auto noise_rng = make_rng(seed, SeedPurpose::kFlightNoise, {demo, attempt});
   envs::QuadrotorRoom room(config.room);
   room.reset(start_rng);
-  experts::MppiExpert expert(config.room, config.mppi, expert_seed(seed, stream));
+  experts::MppiExpert expert(config.room, config.mppi, derive_seed(seed, SeedPurpose::kMppi, {demo, attempt}));
   ExpertFlight f;
   while (!room.done()) {
     const auto a = expert.act(room.state());
@@ -55,8 +40,7 @@ void FlightCollector::run(int64_t first, int64_t count, int64_t total, std::vect
   for (int64_t d = first; d < first + count; ++d) {
     int64_t failures = 0;
     while (true) {
-      const uint64_t stream = static_cast<uint64_t>(d) + kAttemptStride * static_cast<uint64_t>(failures);
-      auto f = fly_expert(config, seed, stream, noise_chol);
+      auto f = fly_expert(config, seed, static_cast<uint64_t>(d), static_cast<uint64_t>(failures), noise_chol);
       ++attempts;
       if (f.status == envs::FlightStatus::kReached) {
         ++successes;

@@ -25,7 +25,7 @@ struct QuadrotorTaskConfig {
   int64_t max_failures_in_a_row = 20;
 };
 
-/// One flight of the MPPI expert from the start drawn for (seed, stream).
+/// One flight of the MPPI expert from the start drawn for (seed, demo, attempt).
 /// With a non-empty noise_chol (3x3 lower-triangular Cholesky factor, row
 /// major), the executed action is the expert's plus N(0, L L^T) noise (DART);
 /// the stored label is always the expert's intended action.
@@ -34,11 +34,11 @@ struct ExpertFlight {
   std::vector<envs::QuadAction> actions;  ///< the expert's intended actions
   envs::FlightStatus status = envs::FlightStatus::kFlying;
 };
-ExpertFlight fly_expert(const QuadrotorTaskConfig& config, uint64_t seed, uint64_t stream,
+ExpertFlight fly_expert(const QuadrotorTaskConfig& config, uint64_t seed, uint64_t demo, uint64_t attempt,
                         const std::vector<double>& noise_chol = {});
 
 /// Successful flights for demos [first, first + count): demo d flies from
-/// stream d and, after a failure, from new starts (streams d + k * 2^20) until
+/// attempt 0 of demo d and, after a failure, from new starts (attempts 1, 2, ...) until
 /// it reaches the goal. Progress lines go to `log` (may be null).
 struct FlightCollector {
   const QuadrotorTaskConfig& config;

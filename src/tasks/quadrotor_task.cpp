@@ -15,9 +15,6 @@
 namespace stablebc::tasks {
 namespace {
 
-// Test rollouts draw from their own streams (flights use theirs: quadrotor_flights.cpp).
-constexpr uint64_t kEvalStream = 0x9e00;
-
 struct Flown {
   std::vector<std::array<double, 3>> p;
   envs::FlightStatus status;
@@ -132,7 +129,7 @@ EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOpt
   std::vector<std::mt19937_64> rngs;
   std::vector<Flown> flown(static_cast<size_t>(n));
   for (int64_t k = 0; k < n; ++k) {
-    rngs.push_back(make_rng(o.seed, kEvalStream + static_cast<uint64_t>(k)));
+    rngs.push_back(make_rng(o.seed, SeedPurpose::kRollout, {static_cast<uint64_t>(k)}));
     rooms[k].reset(rngs.back());
   }
   const bool keep_paths = !o.plot_path.empty();

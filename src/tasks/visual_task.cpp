@@ -21,12 +21,6 @@
 namespace stablebc::tasks {
 namespace {
 
-// Random streams: training points, the autoencoder's test images and the
-// evaluation rollouts never share draws.
-constexpr uint64_t kCollectStream = 0x7100;
-constexpr uint64_t kImageTestStream = 0x7a00;
-constexpr uint64_t kEvalStream = 0x7e00;
-
 struct Rollout {
   std::vector<envs::Point> path;
   envs::Point goal;
@@ -95,7 +89,7 @@ datasets::Dataset VisualTask::collect(int64_t demos, uint64_t seed, std::ostream
   double *xp = x.data_ptr<double>(), *yp = y.data_ptr<double>(), *up = u.data_ptr<double>();
   std::vector<int64_t> episode(static_cast<size_t>(demos)), t(static_cast<size_t>(demos), 0);
   for (int64_t i = 0; i < demos; ++i) {
-    auto rng = make_rng(seed, kCollectStream + static_cast<uint64_t>(i));
+    auto rng = make_rng(seed, SeedPurpose::kDemonstration, {static_cast<uint64_t>(i)});
     const auto start = envs::sample_point(c_.env, rng), goal = envs::sample_point(c_.env, rng);
     envs::image_pixels(envs::goal_image(c_.env, goal), yp + i * np);
     const auto a = envs::expert_action(c_.env, start, goal);
@@ -152,12 +146,12 @@ void VisualTask::prepare(training::TrainRunConfig& config, const datasets::Datas
     return;
   }
   auto options = c_.autoencoder;
-  options.seed = config.seed ^ 0xae5eedull;
+  options.seed = derive_seed(config.seed, SeedPurpose::kAutoencoder);
   if (!log) options.log_every = 0;
   auto ae = training::train_autoencoder(demos.y, options, log);
   ensure_directory(work_dir);
   // The report: training images and fresh test images.
-  const auto test = collect(c_.autoencoder_test_images, config.seed ^ kImageTestStream, nullptr);
+  const auto test = collect(c_.autoencoder_test_images, derive_seed(config.seed, SeedPurpose::kAutoencoderTest), nullptr);
   const auto on_train = training::evaluate_autoencoder(ae, demos.y);
   const auto on_test = training::evaluate_autoencoder(ae, test.y);
   const nlohmann::json report = {{"train_images", on_train.images},
@@ -188,7 +182,7 @@ EvalResult VisualTask::evaluate(models::ExportedPolicy& policy, const EvalOption
   std::vector<double> pixels(static_cast<size_t>(np));
   std::vector<Rollout> drawn;
   for (int64_t k = 0; k < n; ++k) {
-    auto rng = make_rng(o.seed, kEvalStream + static_cast<uint64_t>(k));
+    auto rng = make_rng(o.seed, SeedPurpose::kRollout, {static_cast<uint64_t>(k)});
     x[k] = envs::sample_point(c_.env, rng);
     goal[k] = envs::sample_point(c_.env, rng);
     envs::image_pixels(envs::goal_image(c_.env, goal[k]), pixels.data());

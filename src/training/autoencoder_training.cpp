@@ -9,6 +9,7 @@
 #include "stablebc/datasets/batching.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 
 namespace stablebc::training {
 
@@ -17,7 +18,7 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
   if (pixels_in.dim() != 2 || pixels_in.size(0) == 0)
     throw InputError("autoencoder: no images to train on");
   models::Autoencoder model(models::AutoencoderOptions(pixels_in.size(1)));
-  model->reset_parameters(o.seed);
+  model->reset_parameters(derive_seed(o.seed, SeedPurpose::kWeights));
   const auto pixels = pixels_in.to(torch::kFloat32).contiguous();
   const int64_t n = pixels.size(0);
   const int64_t batch = o.batch_size > 0 ? o.batch_size : std::max<int64_t>(1, n / 10);
@@ -26,7 +27,7 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
   model->train();
   for (int64_t epoch = 1; epoch <= o.epochs; ++epoch) {
     double sum = 0;
-    const auto batches = datasets::make_batches(datasets::epoch_order(n, o.seed ^ 0xae, epoch), batch);
+    const auto batches = datasets::make_batches(datasets::epoch_order(n, o.seed, epoch), batch);
     for (const auto& rows : batches) {
       auto idx = torch::from_blob(const_cast<int64_t*>(rows.data()), {static_cast<int64_t>(rows.size())},
                                   torch::kLong);

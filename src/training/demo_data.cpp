@@ -10,7 +10,7 @@
 namespace stablebc::training {
 
 datasets::Dataset make_demo_data(const DemoDataOptions& o) {
-  auto rng = make_rng(o.seed, /*stream=*/0xde30);
+  auto rng = make_rng(o.seed, SeedPurpose::kDemoData);
   const int64_t n = o.episodes * o.steps;
   auto x = torch::zeros({n, 2}, torch::kFloat64), y = torch::zeros({n, 2}, torch::kFloat64),
        u = torch::zeros({n, 2}, torch::kFloat64);

@@ -12,6 +12,7 @@
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/dynamics/dynamics.h"
 
 namespace stablebc::training {
@@ -179,7 +180,7 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std:
   models::Policy policy(models::PolicyOptions(data.nx(), data.ny(), data.nu())
                             .hidden(c.hidden)
                             .activation(c.activation));
-  policy->reset_parameters(models::make_generator(c.seed));
+  policy->reset_parameters(models::make_generator(derive_seed(c.seed, SeedPurpose::kWeights)));
   const int64_t ns = data.nx() + data.ny();
   if (!c.input_mean.empty() || !c.input_std.empty()) {
     if (static_cast<int64_t>(c.input_mean.size()) != ns || static_cast<int64_t>(c.input_std.size()) != ns)
