@@ -38,6 +38,7 @@ stablebc_add_library(core
     src/loss/closed_loop_jacobian.cpp
     src/loss/eigen_term.cpp
     src/loss/stable_bc_loss.cpp
+    models/initialization.cpp
     models/policy.cpp
     models/finite_weights.cpp
     models/torchscript_export.cpp
@@ -71,6 +72,9 @@ find_package(mujoco REQUIRED)
 # stablebc::tasks: the paper's four experiments (environments, experts, the
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their
 # evaluations report. Adds OpenCV, MuJoCo and OpenMP.
+# One file per algorithm (src/algorithms/registry.cpp lists them): a new
+# algorithm is a new file there and one line in the registry.
+file(GLOB STABLEBC_ALGORITHM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/algorithms/*.cpp)
 stablebc_add_library(tasks
   HEADER_DIRS src/envs src/experts src/vision src/augment src/algorithms src/tasks src/stats src/plot
   SOURCES
@@ -87,15 +91,7 @@ stablebc_add_library(tasks
     src/experts/air_hockey_player.cpp
     src/augment/ccil.cpp
     src/augment/ccil_learned.cpp
-    src/algorithms/registry.cpp
-    src/algorithms/bc.cpp
-    src/algorithms/stable_bc.cpp
-    src/algorithms/stable_bc_no_a2.cpp
-    src/algorithms/ccil.cpp
-    src/algorithms/ccil_stable_bc.cpp
-    src/algorithms/ccil_learned.cpp
-    src/algorithms/ccil_learned_stable_bc.cpp
-    src/algorithms/dart.cpp
+    ${STABLEBC_ALGORITHM_SOURCES}
     src/tasks/task.cpp
     src/tasks/intersection_task.cpp
     src/tasks/quadrotor_flights.cpp

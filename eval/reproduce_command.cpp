@@ -1,12 +1,17 @@
 // `stablebc reproduce`: a paper experiment end to end, resumable, in parallel.
 #include <CLI/CLI.hpp>
 
+#include <fmt/format.h>
+
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/tasks/task.h"
@@ -15,7 +20,9 @@ namespace stablebc::cli {
 namespace {
 
 struct ReproduceArgs {
-  std::string task = "intersection";
+  std::string task = "intersection", config;
+  std::map<std::string, CLI::Option*> flags;  // to tell given flags from defaults
+  bool given(const std::string& name) const { return flags.at(name)->count() > 0; }
   std::string demos;  // empty: the task's
   std::string algs;
   std::string out;
@@ -24,17 +31,42 @@ struct ReproduceArgs {
 };
 
 void run_reproduce(ReproduceArgs a) {
-  const auto task = tasks::make_task(a.task);
-  auto& o = a.options;
-  if (a.demos.empty()) o.demos = task->default_demos();
-  else
+  // Settings in layers: the defaults, then --config (an experiment.json), then the flags given.
+  experiments::ReproduceOptions o = experiments::ReproduceOptions{};
+  o.demos.clear();
+  std::string task_name = a.task;
+  if (!a.config.empty()) {
+    const auto named = experiments::apply_reproduce_settings(o, read_text_file(a.config), a.config);
+    if (!named.empty()) {
+      if (a.given("--task") && named != a.task)
+        throw UsageError(fmt::format("--task {} contradicts {}, which is for task '{}'", a.task, a.config, named));
+      task_name = named;
+    }
+  }
+  auto use = [&](const char* flag) { return a.config.empty() || a.given(flag); };
+  if (use("--reps")) o.reps = a.options.reps;
+  if (use("--rollouts")) o.rollouts = a.options.rollouts;
+  if (use("--epochs")) o.epochs = a.options.epochs;
+  if (use("--seed")) o.seed = a.options.seed;
+  o.jobs = a.options.jobs;
+  o.paper_curve = a.options.paper_curve;
+  const auto task = tasks::make_task(task_name);
+  if (!a.demos.empty()) {
+    o.demos.clear();
     for (auto d : parse_int_list(a.demos, "--demos")) o.demos.push_back(d);
+  } else if (o.demos.empty()) {
+    o.demos = task->default_demos();
+  }
   if (!a.algs.empty()) {
+    o.algorithms.clear();
     std::stringstream in(a.algs);
     std::string alg;
     while (std::getline(in, alg, ',')) o.algorithms.push_back(algorithms::with_ccil_dynamics(alg, a.ccil_dynamics));
   } else if (a.ccil_dynamics != "known") {
-    for (const auto& alg : task->default_algorithms())
+    if (o.algorithms.empty()) o.algorithms = task->default_algorithms();
+    auto named = o.algorithms;
+    o.algorithms.clear();
+    for (const auto& alg : named)
       o.algorithms.push_back(algorithms::with_ccil_dynamics(alg, a.ccil_dynamics));
   }
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
@@ -50,17 +82,20 @@ void add_reproduce_command(CLI::App& app) {
   a->options.demos.clear();
   auto* cmd = app.add_subcommand("reproduce", "Run a paper experiment: collect, train, evaluate, summarise");
   auto& o = a->options;
-  cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
+  auto& f = a->flags;
+  f["--task"] = cmd->add_option("--task", a->task, "Task")->check(CLI::IsMember(tasks::task_list()))->capture_default_str();
+  cmd->add_option("--config", a->config,
+                  "Settings as JSON (a results folder's experiment.json); flags given here override them");
   cmd->add_option("--demos", a->demos, "Demonstration counts (default: the task's, e.g. 2,5,10,20)");
-  cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(positive())->capture_default_str();
+  f["--reps"] = cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(positive())->capture_default_str();
   cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: all of the task's)");
-  cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")
+  f["--jobs"] = cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")
       ->check(non_negative())->capture_default_str();
-  cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition (default: the task's, "
+  f["--rollouts"] = cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition (default: the task's, "
                   "100; air_hockey 10)")->check(positive());
-  cmd->add_option("--epochs", o.epochs, "Training epochs (0: the task's default)")
+  f["--epochs"] = cmd->add_option("--epochs", o.epochs, "Training epochs (0: the task's default)")
       ->check(non_negative())->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Base seed of every run")->check(seed_value())->capture_default_str();
+  f["--seed"] = cmd->add_option("--seed", o.seed, "Base seed of every run")->check(seed_value())->capture_default_str();
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
                   "CCIL's dynamics: known (the reference's augmentation) or learned (CCIL paper)")
       ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();

@@ -11,6 +11,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/zip_archive.h"
 #include "stablebc/models/finite_weights.h"
+#include "stablebc/models/initialization.h"
 
 namespace stablebc::models {
 namespace {
@@ -50,14 +51,9 @@ torch::Tensor AutoencoderImpl::decode(const torch::Tensor& code) {
 }
 
 void AutoencoderImpl::reset_parameters(uint64_t seed) {
-  torch::NoGradGuard no_grad;
   auto gen = make_generator(seed);
   for (auto* layers : {&encoder_, &decoder_})
-    for (auto& layer : *layers) {
-      const double bound = std::sqrt(6.0 / static_cast<double>(layer->weight.size(0) + layer->weight.size(1)));
-      layer->weight.uniform_(-bound, bound, gen);
-      layer->bias.zero_();
-    }
+    for (auto& layer : *layers) xavier_uniform_init(layer, gen);
 }
 
 void save_autoencoder(Autoencoder& model, const std::string& path) {

@@ -1,6 +1,5 @@
 #include "stablebc/models/policy.h"
 
-#include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
 #include <cmath>
@@ -19,9 +18,6 @@ std::string to_string(Activation activation) {
   return activation == Activation::kReLU ? "relu" : "tanh";
 }
 
-at::Generator make_generator(uint64_t seed) {
-  return at::make_generator<at::CPUGeneratorImpl>(seed);
-}
 
 PolicyImpl::PolicyImpl(PolicyOptions options) : options_(std::move(options)) {
   TORCH_CHECK(options_.nx() > 0, "Policy: nx must be positive, got ", options_.nx());
@@ -58,14 +54,7 @@ torch::Tensor PolicyImpl::forward(const torch::Tensor& state) {
 }
 
 void PolicyImpl::reset_parameters(at::Generator generator) {
-  torch::NoGradGuard no_grad;
-  for (auto& layer : layers_) {
-    const auto fan_out = static_cast<double>(layer->weight.size(0));
-    const auto fan_in = static_cast<double>(layer->weight.size(1));
-    const double bound = std::sqrt(6.0 / (fan_in + fan_out));  // Glorot & Bengio 2010
-    layer->weight.uniform_(-bound, bound, generator);
-    layer->bias.zero_();
-  }
+  for (auto& layer : layers_) xavier_uniform_init(layer, generator);
 }
 
 void PolicyImpl::set_input_normalization(const torch::Tensor& mean, const torch::Tensor& std) {

@@ -7,6 +7,8 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
+#include "stablebc/models/initialization.h"
+
 #include <string>
 #include <vector>
 
@@ -58,7 +60,5 @@ class PolicyImpl : public torch::nn::Module {
 };
 TORCH_MODULE(Policy);
 
-/// A generator seeded with `seed`, for reset_parameters.
-at::Generator make_generator(uint64_t seed);
 
 }  // namespace stablebc::models

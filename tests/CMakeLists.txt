@@ -25,6 +25,8 @@ add_executable(stablebc_tests
   test_folder_lock.cpp
   test_fuzz_regressions.cpp
   test_gnuplot.cpp
+  test_settings.cpp
+  test_stability_report.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX
@@ -91,5 +93,8 @@ if(DOXYGEN_EXECUTABLE)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
 
+add_test(NAME cli_settings
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_settings
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_settings.cmake)
 add_test(NAME cli_range_checks
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -76,10 +77,14 @@ TEST(AirHockeyTask, EvaluatesBothMetricsOnTheSameRolloutsAndRecordsAVideo) {
   o.plot_path = dir.file("roll.png");
   const auto hits = task.evaluate(exported, o);
   ASSERT_EQ(hits.scores.size(), 3u);
-  for (double h : hits.scores) {
-    EXPECT_GE(h, 0);
-    EXPECT_LE(h, 25);
-  }
+  // An untrained policy barely moves the paddle: it keeps fewer rallies going
+  // than a demonstrator from the same launches, and hits are whole numbers.
+  auto player = o;
+  player.video_path.clear();
+  player.plot_path.clear();
+  const auto demonstrator = task.evaluate_subject(7, player);
+  EXPECT_LT(hits.mean, demonstrator.mean);
+  for (double h : hits.scores) EXPECT_EQ(h, std::floor(h));
   EXPECT_GT(std::filesystem::file_size(o.video_path), 1000u);
   EXPECT_FALSE(std::filesystem::exists(dir.file("out/.roll.partial.avi")));
   EXPECT_GT(std::filesystem::file_size(o.plot_path), 1000u);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -70,6 +71,38 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   const auto b = load_record(out + "/runs/stable_bc/demos2_rep0.json", "intersection", {"stable_bc", 2, 0});
   EXPECT_EQ(a.data_seed, b.data_seed);
   EXPECT_EQ(a.eval_seed, b.eval_seed);
+}
+
+TEST(Reproduce, OneJobAndTwoJobsGiveTheSameRecords) {
+  TempDir dir;
+  const tasks::IntersectionTask task;
+  std::ostringstream log;
+  auto one = tiny(dir.file("one"));
+  one.jobs = 1;
+  one.algorithms = {"bc", "stable_bc", "ccil"};
+  auto two = one;
+  two.jobs = 2;
+  two.out_dir = dir.file("two");
+  auto a = reproduce(task, one, log);
+  auto b = reproduce(task, two, log);
+  ASSERT_EQ(a.size(), 6u);
+  ASSERT_EQ(a.size(), b.size());
+  auto by_id = [](std::vector<RunRecord>& v) {
+    std::sort(v.begin(), v.end(), [](const RunRecord& x, const RunRecord& y) { return x.key.id() < y.key.id(); });
+  };
+  by_id(a);
+  by_id(b);
+  for (size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(a[i].key.id());
+    EXPECT_EQ(a[i].key.id(), b[i].key.id());
+    EXPECT_EQ(a[i].data_seed, b[i].data_seed);
+    EXPECT_EQ(a[i].train_seed, b[i].train_seed);
+    EXPECT_EQ(a[i].final_loss, b[i].final_loss);
+    EXPECT_EQ(a[i].train_rows, b[i].train_rows);
+    EXPECT_EQ(a[i].config_json, b[i].config_json);
+    for (const auto& [test, m] : a[i].tests) EXPECT_EQ(m.scores, b[i].tests.at(test).scores) << "test " << test;
+  }
+  EXPECT_EQ(read(dir.file("one/summary.csv")), read(dir.file("two/summary.csv")));
 }
 
 TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {

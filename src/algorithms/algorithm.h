@@ -32,7 +32,8 @@ struct Algorithm {
   std::string label;        ///< in figures, e.g. "CCIL + Stable-BC"
   std::string description;  ///< one line for help texts
   Loss loss = Loss::kBC;
-  bool a2_term = true;      ///< model-free Stable-BC's ||A2|| term; false: the eigenvalue term alone
+  /// Settings the algorithm changes over the task's (e.g. lambda1 = 0); empty: none.
+  std::function<void(training::TrainRunConfig&)> adjust;
   DataTransform transform;  ///< empty: trains on the data as it is
   DataSource data = DataSource::kDemonstrations;
   /// Paired comparisons in the summary: this algorithm minus each of these, where both ran.

@@ -50,7 +50,7 @@ std::string with_ccil_dynamics(const std::string& name, const std::string& ccil_
 void Algorithm::configure(training::TrainRunConfig& c) const {
   c.algorithm = loss == Loss::kBC ? "bc" : "stable_bc";
   c.algorithm_label = name;
-  if (!a2_term) c.trainer.loss.lambda_a2 = 0.0;
+  if (adjust) adjust(c);
 }
 
 datasets::Dataset Algorithm::training_data(const datasets::Dataset& demos, uint64_t seed) const {

@@ -1,6 +1,9 @@
 #include "stablebc/augment/ccil_learned.h"
 
+#include <fmt/format.h>
 #include <torch/torch.h>
+
+#include <cmath>
 
 #include "stablebc/datasets/batching.h"
 #include "stablebc/models/policy.h"
@@ -51,6 +54,8 @@ datasets::Dataset ccil_learned_augment(const datasets::Dataset& demos, const Lea
     loss.backward();
     opt.step();
     mse = fit.item<double>();
+    if (!std::isfinite(mse))
+      throw TrainingDiverged(fmt::format("ccil (learned dynamics): the model's loss became non-finite at step {}", e + 1));
   }
 
   // Backward Euler from every demonstrated state with its action.

@@ -164,9 +164,5 @@ Vec2 AirHockeyTable::puck_velocity() const {
 Vec2 AirHockeyTable::paddle() const {
   return {mj_->data->qpos[mj_->paddle_qpos], mj_->data->qpos[mj_->paddle_qpos + 1]};
 }
-Vec2 AirHockeyTable::paddle_velocity() const {
-  return {mj_->data->qvel[mj_->paddle_dof], mj_->data->qvel[mj_->paddle_dof + 1]};
-}
-double AirHockeyTable::time() const { return mj_->data->time; }
 
 }  // namespace stablebc::envs

@@ -75,8 +75,6 @@ class AirHockeyTable {
   Vec2 puck() const;
   Vec2 puck_velocity() const;
   Vec2 paddle() const;
-  Vec2 paddle_velocity() const;
-  double time() const;  ///< simulated seconds since reset
 
  private:
   struct Mj;

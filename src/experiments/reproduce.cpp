@@ -47,10 +47,11 @@ void refuse_foreign_folder(const std::string& dir) {
 
 // The folder belongs to one task and one set of run-defining settings: a
 // finished record is only reused by a reproduction that would have made it.
+// The marker keeps the latest grid too, so `reproduce --config DIR/experiment.json`
+// repeats it.
 void claim_folder(const ReproduceOptions& o, const std::string& task) {
   const std::string marker = o.out_dir + "/experiment.json";
-  const nlohmann::json settings = {
-      {"task", task}, {"seed", o.seed}, {"epochs", o.epochs}, {"rollouts", o.rollouts}};
+  const auto settings = nlohmann::json::parse(reproduce_settings_json(task, o));
   if (fs::exists(marker)) {
     std::ifstream in(marker);
     nlohmann::json stored;
@@ -69,6 +70,7 @@ void claim_folder(const ReproduceOptions& o, const std::string& task) {
                                      "choose another --out",
                                      o.out_dir, key, stored.value(key, nlohmann::json()).dump(),
                                      settings.at(key).dump()));
+    if (stored != settings) write_text_atomically(marker, settings.dump(2) + "\n");
     return;
   }
   refuse_foreign_folder(o.out_dir);  // again, now that we hold the lock
@@ -127,6 +129,68 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
 }
 
 }  // namespace
+
+std::string reproduce_settings_json(const std::string& task, const ReproduceOptions& o) {
+  const nlohmann::json j = {{"task", task},         {"demos", o.demos}, {"reps", o.reps},
+                            {"algorithms", o.algorithms}, {"seed", o.seed},   {"epochs", o.epochs},
+                            {"rollouts", o.rollouts}};
+  return j.dump(2) + "\n";
+}
+
+std::string apply_reproduce_settings(ReproduceOptions& o, const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
+  }
+  if (!j.is_object()) throw InputError(source + ": expected a JSON object of settings");
+  std::string task;
+  for (const auto& [key, value] : j.items()) {
+    auto fail = [&](const char* expected) {
+      return InputError(fmt::format("{}: key '{}' must be {}, got {}", source, key, expected, value.dump()));
+    };
+    auto positive_ints = [&] {
+      if (!value.is_array() || value.empty()) throw fail("a list of positive integers");
+      std::vector<int64_t> v;
+      for (const auto& x : value) {
+        if (!x.is_number_integer() || x.get<int64_t>() <= 0) throw fail("a list of positive integers");
+        v.push_back(x.get<int64_t>());
+      }
+      return v;
+    };
+    auto count = [&](bool allow_zero) {
+      if (!value.is_number_integer() || value.get<int64_t>() < (allow_zero ? 0 : 1))
+        throw fail(allow_zero ? "an integer >= 0" : "a positive integer");
+      return value.get<int64_t>();
+    };
+    if (key == "task") {
+      if (!value.is_string()) throw fail("a task name");
+      task = value.get<std::string>();
+    } else if (key == "demos") {
+      o.demos = positive_ints();
+    } else if (key == "reps") {
+      o.reps = count(false);
+    } else if (key == "algorithms") {
+      if (!value.is_array()) throw fail("a list of algorithm names");
+      o.algorithms.clear();
+      for (const auto& a : value) {
+        if (!a.is_string()) throw fail("a list of algorithm names");
+        o.algorithms.push_back(a.get<std::string>());
+      }
+    } else if (key == "seed") {
+      if (!value.is_number_unsigned()) throw fail("a non-negative integer");
+      o.seed = value.get<uint64_t>();
+    } else if (key == "epochs") {
+      o.epochs = count(true);
+    } else if (key == "rollouts") {
+      o.rollouts = count(true);
+    } else {
+      throw InputError(fmt::format("{}: unknown key '{}'", source, key));
+    }
+  }
+  return task;
+}
 
 uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep) {
   return derive_seed(base, SeedPurpose::kRunData, {static_cast<uint64_t>(demos), static_cast<uint64_t>(rep)});

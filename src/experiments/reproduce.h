@@ -38,6 +38,16 @@ struct ReproduceOptions {
   std::string paper_curve;                       ///< CSV (method,test_case,demos,cost) to draw dashed
 };
 
+/// The run-defining settings of a reproduction as JSON, the format of the
+/// results folder's experiment.json and of `reproduce --config`: task, demos,
+/// reps, algorithms, seed, epochs, rollouts.
+std::string reproduce_settings_json(const std::string& task, const ReproduceOptions& options);
+/// Applies such JSON (all keys or some) over `options` and returns the task it
+/// names (empty if none). InputError naming `source` and the key for an
+/// unknown key or a bad value.
+std::string apply_reproduce_settings(ReproduceOptions& options, const std::string& json_text,
+                                     const std::string& source);
+
 /// Seeds of one run. Algorithms share data, initial weights and test starts
 /// within a repetition, so their differences are paired.
 uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep);

@@ -186,7 +186,6 @@ envs::QuadAction MppiExpert::act(const envs::QuadState& x) {
   float best = std::numeric_limits<float>::infinity();
   for (const auto& c : chunks_)
     for (float v : c.cost) best = std::min(best, v);  // NaN costs never win
-  best_cost_ = best;
   const float inv_temp = static_cast<float>(1.0 / o_.temperature);
   const int64_t h = o_.horizon;
 #pragma omp parallel for schedule(dynamic, 1)

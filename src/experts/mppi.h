@@ -41,8 +41,6 @@ class MppiExpert {
   envs::QuadAction act(const envs::QuadState& x);
 
   const MppiOptions& options() const { return o_; }
-  /// The cost of the last step's best sample (for diagnostics and tests).
-  double last_best_cost() const { return best_cost_; }
 
  private:
   struct Chunk {
@@ -63,7 +61,6 @@ class MppiExpert {
   uint64_t step_ = 0;
   std::vector<double> nominal_;  ///< [horizon][3]
   std::vector<Chunk> chunks_;
-  double best_cost_ = 0;
 };
 
 }  // namespace stablebc::experts

@@ -74,11 +74,9 @@ LossTerms stable_bc_loss(const PolicyFn& policy, const dynamics::Dynamics* dyn,
       terms.total = terms.total + terms.a2;
     }
   }
-  if (options.with_stability) {
-    terms.eigen = eigen_term(a, options.eigen);
-    terms.eig = options.lambda_eig * terms.eigen.value;
-    terms.total = terms.total + terms.eig;
-  }
+  terms.eigen = eigen_term(a, options.eigen);
+  terms.eig = options.lambda_eig * terms.eigen.value;
+  terms.total = terms.total + terms.eig;
   return terms;
 }
 

@@ -30,7 +30,6 @@ struct StableBcLossOptions {
   double lambda_a2 = 0.1;    ///< model-free weight of ||A2||_F (the reference's lambda1)
   double lambda_eig = 10.0;  ///< weight of the eigenvalue term (lambda2; model-based: lambda)
   EigenTermOptions eigen;    ///< batch reduction and defect guard of the eigenvalue term
-  bool with_stability = true;  ///< false: MSE (+ A2) only, used when a step's term is dropped
 };
 
 struct LossTerms {

@@ -18,7 +18,6 @@
 namespace stablebc::tasks {
 namespace {
 
-// Sigma from the learner's disagreement with the expert's labels.
 Eigen::Matrix3d disagreement_covariance(models::Policy learner, const QuadrotorTaskConfig& c,
                                         const datasets::Dataset& data) {
   torch::NoGradGuard no_grad;
@@ -59,6 +58,15 @@ std::vector<double> cholesky_rows(const Eigen::Matrix3d& sigma) {
 
 }  // namespace
 
+std::array<double, 9> dart_noise_covariance(models::Policy learner, const QuadrotorTaskConfig& config,
+                                            const datasets::Dataset& data) {
+  const Eigen::Matrix3d sigma = disagreement_covariance(std::move(learner), config, data);
+  std::array<double, 9> out{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[static_cast<size_t>(3 * i + j)] = sigma(i, j);
+  return out;
+}
+
 std::vector<int64_t> QuadrotorTask::rounds_for(int64_t demos) const {
   std::vector<int64_t> rounds;
   for (int64_t d : default_demos())
@@ -97,7 +105,7 @@ datasets::Dataset QuadrotorTask::collect_rounds(const std::vector<int64_t>& roun
     config.trainer.checkpoint_every = std::max<int64_t>(1, config.trainer.epochs / 4);
     const auto data = flights_to_dataset(flights);
     const auto learner = training::run_training(config, data, nullptr);
-    sigma = disagreement_covariance(learner.policy, c_, data);
+    sigma = disagreement_covariance(learner.policy, c_, data);  // the noise of the next round
   }
   return flights_to_dataset(flights);
 }

@@ -5,12 +5,19 @@
 /// stable_bc (model-based: A = d f(x, pi(x)) / dx, 6x6) and dart (expert data
 /// with noise injected into the executed action, src/tasks/quadrotor_dart.cpp).
 /// Test: Gaussian action noise; metric: success rate.
+#include <array>
 #include <vector>
 
 #include "stablebc/tasks/quadrotor_flights.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::tasks {
+
+/// DART's noise estimate after training `learner` on `data` (spec section 2):
+/// Sigma = mean over the episodes of (1/T) sum_t d_t d_t^T, d_t = u_t - the
+/// learner's action at x_t clamped to the action bounds; row-major 3x3.
+std::array<double, 9> dart_noise_covariance(models::Policy learner, const QuadrotorTaskConfig& config,
+                                            const datasets::Dataset& data);
 
 class QuadrotorTask final : public Task, public RoundCollection {
  public:

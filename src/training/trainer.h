@@ -48,6 +48,15 @@ using stablebc::TrainingDiverged;
 /// The epoch records as CSV text (header: epoch,total,mse,eig,a2,val_mse,...).
 std::string history_csv(const std::vector<EpochRecord>& history);
 
+/// The policy's training loop. The toolkit's two other networks train in
+/// loops of their own on purpose: the autoencoder (training/autoencoder_training.h)
+/// is a minibatch MSE fit retrained per repetition, and CCIL's learned dynamics
+/// (augment/ccil_learned.h) a full-batch fit with a Lipschitz penalty; neither
+/// has the loss terms, validation, per-term divergence report, checkpoints or
+/// exact resume that this loop exists for, and folding them in would give it
+/// options only they use. All three share the seed scheme, the initialiser
+/// (models/initialization.h), the batching (datasets/batching.h) and throw
+/// TrainingDiverged on a non-finite loss.
 class Trainer {
  public:
   /// `dyn` may be null for BC. Progress lines go to `log` (may be null).

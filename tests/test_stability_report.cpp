@@ -1,0 +1,79 @@
+// stability_report on policies whose closed loop is known in closed form:
+// with x_dot = u and u = K x + M y, A1 = K and A2 = M for every row.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/models/policy.h"
+#include "stablebc/tasks/quadrotor_task.h"
+#include "stablebc/training/stability_report.h"
+
+namespace stablebc {
+namespace {
+
+datasets::Dataset random_rows(int64_t n, int64_t ny) {
+  torch::manual_seed(1);
+  std::vector<int64_t> episode(n, 0), t(n);
+  for (int64_t r = 0; r < n; ++r) t[r] = r;
+  return datasets::make_dataset(torch::randn({n, 2}, torch::kFloat64), torch::randn({n, ny}, torch::kFloat64),
+                                torch::zeros({n, 2}, torch::kFloat64), episode, t);
+}
+
+loss::PolicyFn linear_policy(torch::Tensor k, torch::Tensor m) {
+  return [k, m](const torch::Tensor& s) {
+    auto u = s.narrow(1, 0, 2).matmul(k.t().to(s.dtype()));
+    if (m.defined()) u = u + s.narrow(1, 2, m.size(1)).matmul(m.t().to(s.dtype()));
+    return u;
+  };
+}
+
+TEST(StabilityReport, AStableLinearPolicyIsStableOnEveryRow) {
+  const auto dyn = dynamics::make_dynamics("single_integrator", 2);
+  const auto k = torch::tensor({{-1.0, 0.0}, {0.0, -2.0}}, torch::kFloat64);
+  const auto m = torch::tensor({{3.0, 0.0}, {0.0, 4.0}}, torch::kFloat64);
+  const auto r = training::stability_report(linear_policy(k, m), *dyn, random_rows(20, 2));
+  EXPECT_EQ(r.rows, 20);
+  EXPECT_EQ(r.stable_fraction, 1.0);
+  EXPECT_NEAR(r.max_real_eig.min, -1.0, 1e-12);
+  EXPECT_NEAR(r.max_real_eig.max, -1.0, 1e-12);
+  EXPECT_NEAR(r.a2_norm.mean, 5.0, 1e-12);  // ||diag(3, 4)||_F
+}
+
+TEST(StabilityReport, AnUnstableDirectionIsFoundAndReported) {
+  const auto dyn = dynamics::make_dynamics("single_integrator", 2);
+  // Eigenvalues 0.5 and -1 on every row: no row is stable.
+  const auto r = training::stability_report(
+      linear_policy(torch::tensor({{0.5, 0.0}, {0.0, -1.0}}, torch::kFloat64), {}), *dyn, random_rows(10, 0));
+  EXPECT_EQ(r.stable_fraction, 0.0);
+  EXPECT_NEAR(r.max_real_eig.p50, 0.5, 1e-12);
+  EXPECT_EQ(r.a2_norm.max, 0.0);  // no y columns
+  // A rotation with growth, eigenvalues 0.2 +- 1i: complex pairs count by their real part.
+  const auto spiral = training::stability_report(
+      linear_policy(torch::tensor({{0.2, -1.0}, {1.0, 0.2}}, torch::kFloat64), {}), *dyn, random_rows(10, 0));
+  EXPECT_EQ(spiral.stable_fraction, 0.0);
+  EXPECT_NEAR(spiral.max_real_eig.max, 0.2, 1e-12);
+  EXPECT_NE(training::report_json(r).find("stable_fraction"), std::string::npos);
+}
+
+TEST(DartNoise, IsTheMeanPerEpisodeCovarianceOfTheLearnersError) {
+  // A learner with zero weights acts its output offset (hover: g, 0, 0)
+  // everywhere; the labels deviate from it by known amounts.
+  const tasks::QuadrotorTaskConfig c;
+  models::Policy learner(models::PolicyOptions(6, 0, 3).hidden({4}));
+  for (auto& p : learner->parameters()) p.data().zero_();
+  learner->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({c.room.gravity, 0.0, 0.0}));
+  const double g = c.room.gravity;
+  const auto u = torch::tensor({{g + 0.1, 0.0, 0.0}, {g - 0.1, 0.0, 0.0}, {g, 0.2, 0.1}}, torch::kFloat64);
+  const auto data = datasets::make_dataset(torch::ones({3, 6}, torch::kFloat64) * 2.5,
+                                           torch::empty({3, 0}, torch::kFloat64), u, {0, 0, 1}, {0, 1, 0});
+  const auto sigma = tasks::dart_noise_covariance(learner, c, data);
+  // Episode 0: (1/2)(0.01 + 0.01) in (0, 0); episode 1: d = (0, 0.2, 0.1); the mean of the two
+  // (to the float32 rounding of the learner's g).
+  const double expected[9] = {0.005, 0, 0, 0, 0.02, 0.01, 0, 0.01, 0.005};
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(sigma[static_cast<size_t>(i)], expected[i], 1e-6) << "entry " << i;
+}
+
+}  // namespace
+}  // namespace stablebc
