@@ -26,6 +26,7 @@ add_executable(stablebc_tests
   test_fuzz_regressions.cpp
   test_gnuplot.cpp
   test_settings.cpp
+  test_algorithms.cpp
   test_stability_report.cpp
   fuzz/fuzz_targets.cpp
 )

@@ -15,7 +15,8 @@ namespace stablebc::algorithms {
   X(ccil_stable_bc)            \
   X(ccil_learned)              \
   X(ccil_learned_stable_bc)    \
-  X(dart)
+  X(dart)                      \
+  X(bc_state_noise)
 
 #define STABLEBC_DECLARE(name) Algorithm name();
 STABLEBC_ALGORITHMS(STABLEBC_DECLARE)

@@ -52,7 +52,8 @@ IntersectionTask::IntersectionTask(envs::IntersectionConfig env)
         TaskInfo i;
         i.name = "intersection";
         i.nx = 2, i.ny = 2, i.nu = 2;
-        i.algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc"};
+        i.algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc",
+                        "bc_state_noise"};
         i.default_algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
         i.default_demos = {2, 5, 10, 20};
         i.tests = {{1, "as trained", "total cost", true},
