@@ -1,6 +1,6 @@
 #include "stablebc/datasets/batching.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 #include "stablebc/datasets/csv_format.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <cerrno>

@@ -1,6 +1,6 @@
 #include "stablebc/datasets/dataset.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <set>
 #include <stdexcept>

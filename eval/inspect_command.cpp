@@ -2,7 +2,7 @@
 // many rows have a stable A1, and the spread of max Re eig(A1) and ||A2||.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <iostream>
 #include <memory>

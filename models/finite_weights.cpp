@@ -1,7 +1,7 @@
 #include "stablebc/models/finite_weights.h"
 
 #include <torch/nn/module.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "stablebc/common/error.h"
 

@@ -3,7 +3,7 @@
 // loss curves and the local stability of both policies.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <iostream>
 #include <memory>

@@ -2,7 +2,7 @@
 // and the labels left as they are: the naive augmentation that CCIL improves
 // on (CCIL relabels each perturbed state with the action that still reaches
 // the demonstrated next state). A control for "does any augmentation help?".
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/normal.h"

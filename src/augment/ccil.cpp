@@ -1,6 +1,6 @@
 #include "stablebc/augment/ccil.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "stablebc/common/random.h"
 #include "stablebc/common/normal.h"

@@ -1,6 +1,6 @@
 #include "stablebc/dynamics/quadrotor.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "stablebc/dynamics/quadrotor_model.h"
 

@@ -1,6 +1,6 @@
 #include "stablebc/dynamics/single_integrator.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 namespace stablebc::dynamics {
 

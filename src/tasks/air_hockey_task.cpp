@@ -1,7 +1,7 @@
 #include "stablebc/tasks/air_hockey_task.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <algorithm>
 #include <cmath>

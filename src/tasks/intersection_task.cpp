@@ -1,7 +1,7 @@
 #include "stablebc/tasks/intersection_task.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "stablebc/common/random.h"
 #include "stablebc/experts/intersection_expert.h"

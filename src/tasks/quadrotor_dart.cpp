@@ -5,7 +5,7 @@
 // the expert: Sigma = mean over trajectories of (1/T) sum_t d_t d_t^T,
 // d_t = a_expert(x_t) - a_learner(x_t), over every trajectory collected so far.
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <Eigen/Cholesky>
 #include <algorithm>

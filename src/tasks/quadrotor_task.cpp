@@ -1,7 +1,7 @@
 #include "stablebc/tasks/quadrotor_task.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cmath>
 #include <ostream>

@@ -1,6 +1,6 @@
 #include "stablebc/training/demo_data.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cmath>
 

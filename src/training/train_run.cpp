@@ -1,7 +1,7 @@
 #include "stablebc/training/train_run.h"
 
 #include <fmt/format.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include <cmath>
 #include <filesystem>
