@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
-#include <stdexcept>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"

@@ -3,7 +3,6 @@
 #include <torch/types.h>
 
 #include <set>
-#include <stdexcept>
 #include <string>
 
 #include "stablebc/common/error.h"

@@ -70,8 +70,8 @@ void run_reproduce(ReproduceArgs a) {
       o.algorithms.push_back(algorithms::with_ccil_dynamics(alg, a.ccil_dynamics));
   }
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
-  if (o.paper_curve.empty() && task->name() == "intersection")
-    o.paper_curve = reference_data_dir() + "/intersection_paper.csv";
+  if (o.paper_curve.empty() && !task->info().paper_curve.empty())
+    o.paper_curve = reference_data_dir() + "/" + task->info().paper_curve;
   experiments::reproduce(*task, o, std::cout);
 }
 
@@ -88,7 +88,7 @@ void add_reproduce_command(CLI::App& app) {
                   "Settings as JSON (a results folder's experiment.json); flags given here override them");
   cmd->add_option("--demos", a->demos, "Demonstration counts (default: the task's, e.g. 2,5,10,20)");
   f["--reps"] = cmd->add_option("--reps", o.reps, "Repetitions of the whole pipeline")->check(positive())->capture_default_str();
-  cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: all of the task's)");
+  cmd->add_option("--algs", a->algs, "Algorithms, comma separated (default: the task's comparison in the paper)");
   f["--jobs"] = cmd->add_option("--jobs", o.jobs, "Parallel runs, each on one thread (0: number of cores)")
       ->check(non_negative())->capture_default_str();
   f["--rollouts"] = cmd->add_option("--rollouts", o.rollouts, "Evaluation rollouts per test condition (default: the task's, "

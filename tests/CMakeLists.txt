@@ -30,7 +30,7 @@ add_executable(stablebc_tests
   test_stability_report.cpp
   fuzz/fuzz_targets.cpp
 )
-target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX
+target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen
                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 # tests/support/ is included from the source root.
 target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -2,6 +2,7 @@
 #include <omp.h>
 #include <torch/torch.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -10,6 +11,8 @@
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
+#include "stablebc/dynamics/quadrotor.h"
+#include "stablebc/dynamics/quadrotor_model.h"
 #include "stablebc/envs/quadrotor_room.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experts/mppi.h"
@@ -38,6 +41,59 @@ TEST(QuadrotorRoom, EulerStepFollowsTheSpecsDynamics) {
   EXPECT_DOUBLE_EQ(clipped[0], 9.81 + 1);
   EXPECT_DOUBLE_EQ(clipped[1], -0.4);
   EXPECT_DOUBLE_EQ(clipped[2], 0.4);
+}
+
+TEST(QuadrotorDynamics, TheRoomTheLossAndMppiComputeTheSameStep) {
+  // The three users of dynamics/quadrotor_model.h: the room's Euler step
+  // (double), the loss's torch dynamics, and MPPI's float arrays with its tan.
+  envs::QuadrotorRoomConfig c;
+  const dynamics::Quadrotor torch_dynamics;
+  auto rng = make_rng(8);
+  const int n = 64;
+  auto x = torch::empty({n, 6}, torch::kFloat64), u = torch::empty({n, 3}, torch::kFloat64);
+  Eigen::ArrayXf thrust(n), roll(n), pitch(n);
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < 6; ++i) x[k][i] = 5 * uniform01(rng) - 1;
+    const auto lo = c.lower_bound(), hi = c.upper_bound();
+    for (int i = 0; i < 3; ++i) u[k][i] = lo[i] + (hi[i] - lo[i]) * uniform01(rng);
+    thrust[k] = static_cast<float>(u[k][0].item<double>());
+    roll[k] = static_cast<float>(u[k][1].item<double>());
+    pitch[k] = static_cast<float>(u[k][2].item<double>());
+  }
+  const auto f = torch_dynamics.f(x, u);
+  const auto [ax, ay, az] = dynamics::quadrotor_acceleration(thrust, roll, pitch, static_cast<float>(c.gravity),
+                                                             [](const auto& a) { return dynamics::tan_small(a); });
+  const Eigen::ArrayXf mppi_a[3] = {ax, ay, az};
+  for (int k = 0; k < n; ++k) {
+    envs::QuadState xs;
+    envs::QuadAction us;
+    for (int i = 0; i < 6; ++i) xs[i] = x[k][i].item<double>();
+    for (int i = 0; i < 3; ++i) us[i] = u[k][i].item<double>();
+    const auto next = envs::euler_step(c, xs, us);
+    for (int i = 0; i < 6; ++i)
+      EXPECT_NEAR(next[i], xs[i] + c.dt * f[k][i].item<double>(), 1e-12) << "room vs loss, row " << k;
+    for (int i = 0; i < 3; ++i)  // single precision
+      EXPECT_NEAR(mppi_a[i][k], f[k][3 + i].item<double>(), 2e-5) << "MPPI vs loss, row " << k << ", axis " << i;
+  }
+  EXPECT_EQ(c.gravity, dynamics::kGravity);
+}
+
+TEST(DartNoise, IsTheMeanPerEpisodeCovarianceOfTheLearnersError) {
+  // A learner with zero weights acts its output offset (hover: g, 0, 0)
+  // everywhere; the labels deviate from it by known amounts.
+  const tasks::QuadrotorTaskConfig c;
+  models::Policy learner(models::PolicyOptions(6, 0, 3).hidden({4}));
+  for (auto& p : learner->parameters()) p.data().zero_();
+  learner->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({c.room.gravity, 0.0, 0.0}));
+  const double g = c.room.gravity;
+  const auto u = torch::tensor({{g + 0.1, 0.0, 0.0}, {g - 0.1, 0.0, 0.0}, {g, 0.2, 0.1}}, torch::kFloat64);
+  const auto data = datasets::make_dataset(torch::ones({3, 6}, torch::kFloat64) * 2.5,
+                                           torch::empty({3, 0}, torch::kFloat64), u, {0, 0, 1}, {0, 1, 0});
+  const auto sigma = tasks::dart_noise_covariance(learner, c, data);
+  // Episode 0: (1/2)(0.01 + 0.01) in (0, 0); episode 1: d = (0, 0.2, 0.1); the mean of the two
+  // (to the float32 rounding of the learner's g).
+  const double expected[9] = {0.005, 0, 0, 0, 0.02, 0.01, 0, 0.01, 0.005};
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(sigma[static_cast<size_t>(i)], expected[i], 1e-6) << "entry " << i;
 }
 
 TEST(QuadrotorRoom, ClassifiesWallsObstaclesGoalAndTimeout) {

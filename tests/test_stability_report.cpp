@@ -7,7 +7,6 @@
 
 #include "stablebc/dynamics/dynamics.h"
 #include "stablebc/models/policy.h"
-#include "stablebc/tasks/quadrotor_task.h"
 #include "stablebc/training/stability_report.h"
 
 namespace stablebc {
@@ -55,24 +54,6 @@ TEST(StabilityReport, AnUnstableDirectionIsFoundAndReported) {
   EXPECT_EQ(spiral.stable_fraction, 0.0);
   EXPECT_NEAR(spiral.max_real_eig.max, 0.2, 1e-12);
   EXPECT_NE(training::report_json(r).find("stable_fraction"), std::string::npos);
-}
-
-TEST(DartNoise, IsTheMeanPerEpisodeCovarianceOfTheLearnersError) {
-  // A learner with zero weights acts its output offset (hover: g, 0, 0)
-  // everywhere; the labels deviate from it by known amounts.
-  const tasks::QuadrotorTaskConfig c;
-  models::Policy learner(models::PolicyOptions(6, 0, 3).hidden({4}));
-  for (auto& p : learner->parameters()) p.data().zero_();
-  learner->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({c.room.gravity, 0.0, 0.0}));
-  const double g = c.room.gravity;
-  const auto u = torch::tensor({{g + 0.1, 0.0, 0.0}, {g - 0.1, 0.0, 0.0}, {g, 0.2, 0.1}}, torch::kFloat64);
-  const auto data = datasets::make_dataset(torch::ones({3, 6}, torch::kFloat64) * 2.5,
-                                           torch::empty({3, 0}, torch::kFloat64), u, {0, 0, 1}, {0, 1, 0});
-  const auto sigma = tasks::dart_noise_covariance(learner, c, data);
-  // Episode 0: (1/2)(0.01 + 0.01) in (0, 0); episode 1: d = (0, 0.2, 0.1); the mean of the two
-  // (to the float32 rounding of the learner's g).
-  const double expected[9] = {0.005, 0, 0, 0, 0.02, 0.01, 0, 0.01, 0.005};
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(sigma[static_cast<size_t>(i)], expected[i], 1e-6) << "entry " << i;
 }
 
 }  // namespace

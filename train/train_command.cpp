@@ -83,14 +83,22 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, co
   if (task) {
     c = task->train_config(alg);
   } else {
-    if (alg != "bc" && alg != "stable_bc")
+    // Without a task only an algorithm that trains on the data as it is.
+    const auto& plain = algorithms::find_algorithm(alg);
+    if (plain.transform || plain.adjust || plain.data != algorithms::DataSource::kDemonstrations)
       throw UsageError("--alg " + alg + " needs a --task (without one: bc or stable_bc)");
-    c.algorithm = alg;
+    plain.configure(c);
   }
   if (file) {
     training::apply_config_json(c, file->text, a.config);
-    if (a.given("--alg") && task) task->algorithm(alg).configure(c);  // the flag's algorithm over the file's
-    else if (a.given("--alg")) c.algorithm = alg, c.algorithm_label.clear();
+    // The algorithm trained (the flag's, or the learned-dynamics variant) over the file's name.
+    if (alg != file->algorithm) {
+      if (task) {
+        task->algorithm(alg).configure(c);
+      } else {
+        algorithms::find_algorithm(alg).configure(c);
+      }
+    }
   }
   // Without a task or a file every default applies; otherwise only what the user gave.
   auto use = [&](const char* name) { return (!task && !file) || a.given(name); };
@@ -100,7 +108,10 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, co
   if (use("--activation")) c.activation = models::parse_activation(a.activation);
   if (use("--normalize")) {
     c.normalization = training::parse_normalization(a.normalization);
-    if (file || task) c.input_mean.clear(), c.input_std.clear();
+    if (file || task) {
+      c.input_mean.clear();
+      c.input_std.clear();
+    }
   }
   if (use("--reduction")) c.trainer.loss.eigen.reduction = loss::parse_reduction(a.reduction);
   if (use("--lambda1")) c.trainer.loss.lambda_a2 = a.lambda1;
@@ -133,7 +144,7 @@ void run_train(TrainArgs a) {
   const auto task = task_name.empty() ? nullptr : tasks::make_task(task_name);
   auto config = resolve(a, task.get(), alg, file.get());
   if (!a.autoencoder.empty()) {
-    if (!task || task->name() != "visual") throw UsageError("--autoencoder is for --task visual");
+    if (!task || !task->info().trains_encoder) throw UsageError("--autoencoder is for --task visual");
     config.encoder_path = a.autoencoder;
   }
   const auto* algorithm = task ? &task->algorithm(alg) : nullptr;
@@ -144,8 +155,10 @@ void run_train(TrainArgs a) {
     if (a.demos <= 0) throw UsageError("--alg " + alg + " collects its own data: give --demos N");
     const auto* rounds = task->round_collection();
     if (!rounds) throw UsageError("task " + task->name() + " cannot collect the rounds that --alg " + alg + " needs");
-    data = rounds->collect_rounds(rounds->rounds_for(a.demos), config.seed, a.out + "/" + alg,
-                                  a.given("--epochs") ? a.epochs : 0, &std::cout);
+    // The learners train as long as the policy when --epochs or the file says so.
+    const int64_t learner_epochs = a.given("--epochs") || file ? config.trainer.epochs : 0;
+    data = rounds->collect_rounds(rounds->rounds_for(a.demos), config.seed, a.out + "/" + alg, learner_epochs,
+                                  &std::cout);
     datasets::save_csv(data, a.out + "/" + alg + "_data.csv");
     std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", alg, data.size(),
                              data.num_episodes(), a.out, alg);
@@ -164,10 +177,10 @@ void run_train(TrainArgs a) {
     }
   }
   if (task) {
+    task->prepare(config, data, a.out, &std::cout);  // on the demonstrations, as the runner: e.g. the autoencoder
     data = task->training_data(alg, data, config.seed);
     std::cout << fmt::format("task {}, algorithm {}: {} training rows\n", task->name(), alg, data.size());
   }
-  if (task) task->prepare(config, data, a.out, &std::cout);  // e.g. the visual task's autoencoder
   const auto result = training::run_training(config, data, &std::cout);
   const auto& last = result.history.back();
   std::cout << fmt::format("final loss {:.5g} (mse {:.5g}); wrote {} and {}/loss_curve.csv\n",
@@ -189,7 +202,9 @@ void add_train_command(CLI::App& app) {
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")
       ->check(CLI::IsMember(tasks::task_list()));
-  f["--alg"] = cmd->add_option("--alg", a->alg, "Algorithm: bc, stable_bc; with --task also the task's (e.g. ccil)")
+  std::string alg_help = "Algorithm (bc and stable_bc need no --task; the others a task that offers them):";
+  for (const auto& alg : algorithms::all_algorithms()) alg_help += "\n  " + alg.name + ": " + alg.description;
+  f["--alg"] = cmd->add_option("--alg", a->alg, alg_help)
                    ->capture_default_str();
   cmd->add_option("--config", a->config,
                   "Settings as JSON (a run's config.json); flags given here override them");
@@ -200,7 +215,7 @@ void add_train_command(CLI::App& app) {
                                      "Stable-BC in its model-based form (paper Eq. 7); with no y "
                                      "columns both forms coincide");
   f["--dynamics"] = cmd->add_option("--dynamics", a->dynamics, "Robot dynamics x_dot = f(x, u)")
-                        ->check(CLI::IsMember({"single_integrator", "quadrotor"}))
+                        ->check(CLI::IsMember(dynamics::dynamics_list()))
                         ->capture_default_str();
   f["--lambda1"] = cmd->add_option("--lambda1", a->lambda1, "Weight of ||A2||_F (model-free)")
                        ->check(non_negative())->capture_default_str();

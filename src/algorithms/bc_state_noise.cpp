@@ -5,23 +5,25 @@
 #include <torch/types.h>
 
 #include "stablebc/algorithms/algorithm.h"
+#include "stablebc/augment/ccil.h"
 #include "stablebc/common/normal.h"
 #include "stablebc/common/random.h"
 
 namespace stablebc::algorithms {
 namespace {
 
-constexpr int64_t kCopies = 3;       // as CCIL's
-constexpr double kNoiseStd = 0.2;    // m, as CCIL's
-
+// The same copies and noise as CCIL's augmentation, so that only the labels differ.
 datasets::Dataset with_state_noise(const datasets::Dataset& demos, uint64_t seed) {
+  const augment::CcilOptions like_ccil;
+  const int64_t copies = like_ccil.copies;
+  const double noise_std = like_ccil.noise_std;
   auto rng = make_rng(seed);
   datasets::Dataset out = demos;
   const int64_t n = demos.size(), nx = demos.nx();
-  for (int64_t c = 0; c < kCopies; ++c) {
+  for (int64_t c = 0; c < copies; ++c) {
     auto noise = torch::empty({n, nx}, torch::kFloat64);
     double* p = noise.data_ptr<double>();
-    for (int64_t i = 0; i < n * nx; ++i) p[i] = kNoiseStd * standard_normal(rng);
+    for (int64_t i = 0; i < n * nx; ++i) p[i] = noise_std * standard_normal(rng);
     datasets::Dataset copy = demos;
     copy.x = demos.x + noise;  // the label stays the demonstrated action
     out = datasets::concat(out, copy);

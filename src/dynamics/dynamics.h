@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace stablebc::dynamics {
 
@@ -32,6 +33,8 @@ class Dynamics {
 
 /// Names accepted by make_dynamics, for help texts and error messages.
 std::string dynamics_names();
+/// The same names as a list (for command-line checks); make_dynamics accepts each.
+std::vector<std::string> dynamics_list();
 
 /// "single_integrator" (x_dot = u, dimension `dim`) or "quadrotor" (spec section 2).
 /// Throws InputError for an unknown name.

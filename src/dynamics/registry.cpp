@@ -11,7 +11,13 @@ torch::Tensor Dynamics::g(const torch::Tensor&, const torch::Tensor&, const torc
   TORCH_CHECK(false, name(), ": the environment dynamics g are not modelled");
 }
 
-std::string dynamics_names() { return "single_integrator, quadrotor"; }
+std::vector<std::string> dynamics_list() { return {"single_integrator", "quadrotor"}; }
+
+std::string dynamics_names() {
+  std::string s;
+  for (const auto& n : dynamics_list()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
 
 std::unique_ptr<Dynamics> make_dynamics(const std::string& name, int64_t dim) {
   if (name == "single_integrator") return std::make_unique<SingleIntegrator>(dim);

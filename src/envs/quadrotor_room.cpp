@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"

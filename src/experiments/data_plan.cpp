@@ -170,12 +170,12 @@ void DataStore::log(const std::string& line) {
 std::unique_ptr<DataPlan> make_data_plan(const tasks::Task& task, const algorithms::Algorithm& algorithm,
                                          const std::vector<int64_t>& demo_counts, uint64_t seed,
                                          int64_t learner_epochs) {
-  if (task.subject_recordings()) return std::make_unique<SubjectPools>(task, seed);
   if (algorithm.data == algorithms::DataSource::kOwnRounds) {
-    if (!task.round_collection())
+    if (!task.round_collection() || task.subject_recordings())
       throw UsageError("task " + task.name() + " cannot collect the rounds that '" + algorithm.name + "' needs");
     return std::make_unique<NestedPool>(task, &algorithm, demo_counts, seed, learner_epochs);
   }
+  if (task.subject_recordings()) return std::make_unique<SubjectPools>(task, seed);
   if (task.nested_demos()) return std::make_unique<NestedPool>(task, nullptr, demo_counts, seed, learner_epochs);
   return std::make_unique<FreshDemos>(task, seed);
 }

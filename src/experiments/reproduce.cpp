@@ -205,6 +205,13 @@ uint64_t eval_seed(uint64_t base, int64_t rep) {
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
+  // A run asked for twice is one run (two jobs must never train one folder).
+  std::sort(o.demos.begin(), o.demos.end());
+  o.demos.erase(std::unique(o.demos.begin(), o.demos.end()), o.demos.end());
+  for (size_t i = 0; i < o.algorithms.size(); ++i)
+    if (std::find(o.algorithms.begin(), o.algorithms.begin() + static_cast<std::ptrdiff_t>(i), o.algorithms[i]) !=
+        o.algorithms.begin() + static_cast<std::ptrdiff_t>(i))
+      o.algorithms.erase(o.algorithms.begin() + static_cast<std::ptrdiff_t>(i--));
   if (o.rollouts <= 0) o.rollouts = task.default_rollouts();
   std::map<std::string, std::unique_ptr<DataPlan>> plans;
   for (const auto& a : o.algorithms)

@@ -11,7 +11,10 @@
 ///       data/demos<D>_rep<R>.csv        demonstrations, shared by all algorithms
 ///       data/expert_rep<R>.csv          instead, for tasks with nested demonstrations: the
 ///                                       largest count, every run takes its first D episodes
-///       data/<alg>_rounds<..>_rep<R>.csv  data an algorithm collects itself (DART), same use
+///       data/<alg>_rounds<..>_rep<R>.csv  data an algorithm collects itself (DART), same use;
+///       data/<alg>_rounds<..>_rep<R>_work/ its intermediate learners
+///       data/subject<K>.csv             instead, for tasks with subjects: one recording per
+///                                       subject (and subject<K>_report.txt), drawn from per run
 ///       data/demos<D>_rep<R>_prepared/  task work shared by the repetition (visual autoencoder)
 ///       runs/<alg>/demos<D>_rep<R>/     policy.pt, checkpoint.pt, config.json, loss_curve.csv
 ///       runs/<alg>/demos<D>_rep<R>.json the run record (experiments/run_record.h)
@@ -29,7 +32,7 @@ namespace stablebc::experiments {
 struct ReproduceOptions {
   std::vector<int64_t> demos = {2, 5, 10, 20};  ///< demonstrations per run
   int64_t reps = 10;                             ///< repetitions of the whole pipeline
-  std::vector<std::string> algorithms;           ///< empty: all of the task's
+  std::vector<std::string> algorithms;           ///< empty: the task's default_algorithms()
   int jobs = 0;                                  ///< parallel runs; 0: number of cores
   std::string out_dir = "results/intersection";
   int64_t rollouts = 0;                          ///< evaluation rollouts per test; 0: the task's default

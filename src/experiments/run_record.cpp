@@ -74,7 +74,9 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
   } catch (const json::exception& e) {
     throw InputError(path + ": corrupt run record (" + e.what() +
                      "); delete it to run this configuration again");
-  } catch (const std::invalid_argument&) {
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception&) {  // std::stoi: invalid_argument, out_of_range
     throw InputError(path + ": corrupt run record (a test key is not a number); delete it to run "
                             "this configuration again");
   }

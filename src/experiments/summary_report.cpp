@@ -114,11 +114,11 @@ std::string anovas_markdown(const tasks::Task& task, const std::vector<std::stri
   return s;
 }
 
-// The published curve of `method`, test -> "demos value" lines, from a CSV
+// The published curves, method -> test -> "demos value" lines, from a CSV
 // method,test_case,demos,cost ('#' comments); InputError naming the file and
 // line of a field that is not a number.
-std::map<int, std::string> read_paper_curve(const std::string& path, const std::string& method) {
-  std::map<int, std::string> paper;
+std::map<std::string, std::map<int, std::string>> read_paper_curves(const std::string& path) {
+  std::map<std::string, std::map<int, std::string>> paper;
   if (path.empty()) return paper;
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the paper curve");
@@ -137,7 +137,7 @@ std::map<int, std::string> read_paper_curve(const std::string& path, const std::
       if (field.empty() || *end != '\0' || !std::isfinite(v[k]))
         throw_input_error(path, number, 0, "'" + field + "' is not a number");
     }
-    if (name == method) paper[static_cast<int>(v[0])] += fmt::format("{} {}\n", v[1], v[2]);
+    paper[name][static_cast<int>(v[0])] += fmt::format("{} {}\n", v[1], v[2]);
   }
   return paper;
 }
@@ -233,7 +233,8 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   const auto algs = ordered_algorithms(task, rows);
   const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
 
-  const auto paper = read_paper_curve(paper_curve, "stable_bc");
+  // The published curve of each algorithm this run has, dashed in its colour.
+  const auto paper = read_paper_curves(paper_curve);
   std::string cmds;
   for (size_t a = 0; a < algs.size(); ++a)
     for (int t : tests) {
@@ -243,7 +244,9 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
           block += fmt::format("{} {} {}\n", r.demos, r.mean, r.sem);
       cmds += plot::datablock(fmt::format("a{}t{}", a, t), block);
     }
-  for (const auto& [t, block] : paper) cmds += plot::datablock(fmt::format("paper{}", t), block);
+  for (size_t a = 0; a < algs.size(); ++a)
+    if (paper.count(algs[a]))
+      for (const auto& [t, block] : paper.at(algs[a])) cmds += plot::datablock(fmt::format("paper{}t{}", a, t), block);
   std::string xtics;
   for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
   cmds += fmt::format("set multiplot layout 1,{} title {}\n", tests.size(),
@@ -269,8 +272,10 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                             a, t, c, a, t, c, a, t, c,
                             plot::quoted(algorithms::find_algorithm(algs[a]).label));
     }
-    if (paper.count(t))
-      series += fmt::format("$paper{} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Stable-BC (paper)', ", t);
+    for (size_t a = 0; a < algs.size(); ++a)
+      if (paper.count(algs[a]) && paper.at(algs[a]).count(t))
+        series += fmt::format("$paper{}t{} using 1:2 with lines dt 2 lw 2 lc rgb '{}' title {}, ", a, t, colors[a % 6],
+                              plot::quoted(algorithms::find_algorithm(algs[a]).label + " (paper)"));
     series.resize(series.size() - 2);
     cmds += series + "\n";
   }

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/seed.h"
@@ -70,14 +69,6 @@ void box_muller(const uint32_t* bits, float* z, size_t n) {
   }
 }
 
-// tan on |x| <= 0.4 from Lambert's continued fraction (7th convergent): its
-// error there is below 1e-12, far under single precision, and it vectorises.
-template <typename T>
-auto tan_small(const T& x) {
-  const auto x2 = x * x;
-  return x * (135135.0f - x2 * (17325.0f - x2 * (378.0f - x2))) /
-         (135135.0f - x2 * (62370.0f - x2 * (3150.0f - 28.0f * x2)));
-}
 
 }  // namespace
 
@@ -159,7 +150,7 @@ void MppiExpert::rollout(Chunk& c, const envs::QuadState& x, uint64_t step) cons
     py += dt * vy;
     pz += dt * vz;
     const auto [ax, ay, az] =
-        dynamics::quadrotor_acceleration(thrust, roll, pitch, g, [](const auto& a) { return tan_small(a); });
+        dynamics::quadrotor_acceleration(thrust, roll, pitch, g, [](const auto& a) { return dynamics::tan_small(a); });
     vx += dt * ax;
     vy += dt * ay;
     vz += dt * az;

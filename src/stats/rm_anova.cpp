@@ -3,7 +3,6 @@
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "stablebc/common/error.h"
 

@@ -45,7 +45,7 @@ class AirHockeyTask final : public Task, public SubjectRecordings {
 
   const AirHockeyTaskConfig& config() const { return c_; }
 
-  /// `demos` seconds of player 1's play (collect_player for the others).
+  /// `demos` seconds of player 1's play (record_subject for the others).
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_defaults() const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;

@@ -2,7 +2,8 @@
 /// \file
 /// The intersection task of the paper (spec section 1) for the command line
 /// and the experiment runner: algorithms bc, stable_bc, ccil, ccil_stable_bc
-/// (and CCIL with a learned dynamics model, src/augment/ccil_learned.h).
+/// (the paper's comparison), CCIL with a learned dynamics model
+/// (src/augment/ccil_learned.h) and bc_state_noise.
 #include "stablebc/envs/intersection.h"
 #include "stablebc/tasks/task.h"
 

@@ -71,7 +71,7 @@ QuadrotorTask::QuadrotorTask(QuadrotorTaskConfig config)
         i.algorithms = {"bc", "stable_bc", "dart"};
         i.default_demos = {5, 10, 20, 40, 60, 100};
         i.tests = {{1, "action noise", "success rate", false}};
-        // Demonstration d is flown from stream d (retrying new starts after a failure).
+        // Demonstration d is flown from seeds of (seed, d, attempt), so the data nests.
         i.nested_demos = true;
         return i;
       }()),
@@ -123,7 +123,7 @@ EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOpt
   const auto lo = c_.room.lower_bound(), hi = c_.room.upper_bound();
 
   // All rollouts advance together (one batched policy call per step); each has
-  // its own random stream, so the result does not depend on the batching.
+  // its own derived seed, so the result does not depend on the batching.
   const int64_t n = o.rollouts;
   std::vector<envs::QuadrotorRoom> rooms(static_cast<size_t>(n), envs::QuadrotorRoom(c_.room));
   std::vector<std::mt19937_64> rngs;

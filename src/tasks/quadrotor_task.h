@@ -26,7 +26,8 @@ class QuadrotorTask final : public Task, public RoundCollection {
   const QuadrotorTaskConfig& config() const { return c_; }
 
   /// Only successful expert flights are kept; demonstration d is flown from
-  /// stream d (retrying new starts after a failure), so the data is nested.
+  /// seeds derived from (seed, demonstration d, attempt) (retrying new starts
+  /// after a failure), so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_defaults() const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;

@@ -12,6 +12,9 @@ namespace stablebc::tasks {
 
 Task::Task(TaskInfo info) : info_(std::move(info)) {
   for (const auto& a : info_.algorithms) algorithms::find_algorithm(a);  // registered, or a bug here
+  for (const auto& a : info_.default_algorithms)
+    if (std::find(info_.algorithms.begin(), info_.algorithms.end(), a) == info_.algorithms.end())
+      throw InternalError("task " + info_.name + ": default algorithm '" + a + "' is not one it offers");
 }
 
 const std::vector<std::string>& Task::default_algorithms() const {

@@ -64,6 +64,11 @@ struct TaskInfo {
   /// collect(d, seed) is the first d episodes of collect(D, seed) for d < D:
   /// the experiment runner then collects once per repetition.
   bool nested_demos = false;
+  /// prepare() trains an autoencoder for the observations; `train --autoencoder` reuses one.
+  bool trains_encoder = false;
+  /// The published curve to draw dashed in the summary figure: a CSV under the
+  /// reference data folder (method,test_case,demos,cost); empty: none.
+  std::string paper_curve;
 };
 
 class Task {

@@ -76,8 +76,9 @@ VisualTask::VisualTask(VisualTaskConfig config)
         i.default_demos = {100, 250, 500, 1000};
         i.data_unit = "data points";
         i.tests = {{1, "random start and goal", "final state error", true}};
-        // Point i comes from stream i.
+        // Point i is drawn from the seed of (seed, i).
         i.nested_demos = true;
+        i.trains_encoder = true;
         return i;
       }()),
       c_(std::move(config)) {}

@@ -26,7 +26,7 @@ class VisualTask final : public Task, public DataPreview {
   const VisualTaskConfig& config() const { return c_; }
 
   /// `demos` independent (x, goal image, u) points, one episode each; point i
-  /// comes from stream i, so the data is nested.
+  /// is drawn from the seed derived from (seed, i), so the data is nested.
   datasets::Dataset collect(int64_t demos, uint64_t seed, std::ostream* log) const override;
   training::TrainRunConfig train_defaults() const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;

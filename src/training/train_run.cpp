@@ -111,7 +111,16 @@ void apply_config_json(TrainRunConfig& c, const std::string& text, const std::st
         const auto form = loss::parse_loss_form(get_string());
         if (form != loss::LossForm::kBC) c.model_based = form == loss::LossForm::kModelBased;
       } else if (key == "dynamics") c.dynamics = get_string();
-      else if (key == "hidden") c.hidden = value_of<std::vector<int64_t>>(j, key, source);
+      else if (key == "hidden") {
+        c.hidden.clear();
+        if (!value.is_array() || value.empty())
+          throw InputError(fmt::format("{}: key 'hidden' must be a list of positive integers, got {}", source, value.dump()));
+        for (const auto& w : value) {
+          if (!w.is_number_integer() || w.get<int64_t>() <= 0)
+            throw InputError(fmt::format("{}: key 'hidden' must be a list of positive integers, got {}", source, value.dump()));
+          c.hidden.push_back(w.get<int64_t>());
+        }
+      }
       else if (key == "activation") c.activation = models::parse_activation(get_string());
       else if (key == "normalization") {
         const auto n = get_string();
@@ -144,7 +153,10 @@ void apply_config_json(TrainRunConfig& c, const std::string& text, const std::st
   const bool fixed = j.contains("normalization") && j.at("normalization") == "fixed";
   if (fixed && c.input_mean.empty())
     throw InputError(source + ": normalization 'fixed' needs input_mean and input_std");
-  if (j.contains("normalization") && !fixed) c.input_mean.clear(), c.input_std.clear();
+  if (j.contains("normalization") && !fixed) {
+    c.input_mean.clear();
+    c.input_std.clear();
+  }
   if (t.epochs <= 0) throw InputError(fmt::format("{}: key 'epochs' must be positive, got {}", source, t.epochs));
   if (t.batch_size < 0)
     throw InputError(fmt::format("{}: key 'batch_size' must be >= 0, got {}", source, t.batch_size));
