@@ -74,6 +74,40 @@ TEST(ClosedLoopJacobian, LinearSystemGivesAnalyticClosedLoop) {
   EXPECT_TRUE(all_close(j.jacobian, expected, 1e-14));
 }
 
+// x_dot = u with a modelled environment y_dot = g = -y + 0.5 x: Eq. 7 with
+// environment dynamics (Dynamics::ny_modelled, g).
+class IntegratorWithEnvironment final : public dynamics::Dynamics {
+ public:
+  std::string name() const override { return "integrator_with_environment"; }
+  int64_t nx() const override { return 2; }
+  int64_t nu() const override { return 2; }
+  torch::Tensor f(const torch::Tensor&, const torch::Tensor& u) const override { return u; }
+  int64_t ny_modelled() const override { return 2; }
+  torch::Tensor g(const torch::Tensor& x, const torch::Tensor& y, const torch::Tensor&) const override {
+    return -y + 0.5 * x;
+  }
+};
+
+TEST(ClosedLoopJacobian, ModelledEnvironmentGivesTheFullClosedLoop) {
+  // u = K x + M y: A = [[K, M], [0.5 I, -I]] for every sample (nu = 2 < n_F = 4:
+  // the chain-rule route).
+  IntegratorWithEnvironment dyn;
+  auto policy = double_policy(2, 2, 2, {}, models::Activation::kReLU, 8);
+  const auto w = policy->layers()[0]->weight.detach();  // [2, 4] = [K M]
+  auto s = torch::randn({5, 4}, models::make_generator(9), torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  const auto j = closed_loop_jacobian(fn, dyn, s, 2, /*include_environment=*/true, false);
+  auto expected = torch::zeros({4, 4}, torch::kFloat64);
+  expected.narrow(0, 0, 2).copy_(w);
+  expected.narrow(0, 2, 2).narrow(1, 0, 2).copy_(0.5 * torch::eye(2, torch::kFloat64));
+  expected.narrow(0, 2, 2).narrow(1, 2, 2).copy_(-torch::eye(2, torch::kFloat64));
+  EXPECT_TRUE(all_close(j.jacobian, expected.unsqueeze(0).expand({5, 4, 4}), 1e-14));
+  EXPECT_TRUE(all_close(j.action, fn(s), 1e-14));
+  // Without the environment: the robot's rows, [A1 A2] = [K M] (n_F = nu: the direct route).
+  const auto robot = closed_loop_jacobian(fn, dyn, s, 2, /*include_environment=*/false, false);
+  EXPECT_TRUE(all_close(robot.jacobian, w.unsqueeze(0).expand({5, 2, 4}), 1e-14));
+}
+
 TEST(ClosedLoopJacobian, IsDifferentiableWithCreateGraph) {
   auto policy = double_policy(2, 2, 2, {8}, models::Activation::kTanh, 7);
   dynamics::SingleIntegrator dyn(2);
