@@ -9,7 +9,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "stablebc/datasets/csv_format.h"
 #include "src/cli/cli_support.h"
@@ -63,15 +62,13 @@ struct ConfigFile {
 ConfigFile read_config(const std::string& path) {
   ConfigFile f;
   f.text = read_text_file(path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(f.text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("{}: not JSON ({})", path, e.what()));
-  }
-  if (!j.is_object()) throw InputError(path + ": expected a JSON object of settings");
-  if (j.contains("task") && j["task"].is_string()) f.task = j["task"].get<std::string>();
-  if (j.contains("algorithm") && j["algorithm"].is_string()) f.algorithm = j["algorithm"].get<std::string>();
+  // The library's reader, over a blank config: what it leaves in task and
+  // label is what the file names (it checks the whole file on the way).
+  training::TrainRunConfig named;
+  named.task.clear();
+  training::apply_config_json(named, f.text, path);
+  f.task = named.task;
+  f.algorithm = named.algorithm_label;
   return f;
 }
 

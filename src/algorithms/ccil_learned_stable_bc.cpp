@@ -1,18 +1,16 @@
 // CCIL with a learned dynamics model, trained with the Stable-BC loss.
 #include "stablebc/algorithms/algorithm.h"
-#include "stablebc/augment/ccil_learned.h"
 
 namespace stablebc::algorithms {
 
+Algorithm ccil_learned();
+
 Algorithm ccil_learned_stable_bc() {
-  Algorithm a;
+  Algorithm a = ccil_learned();  // its data transform
   a.name = "ccil_learned_stable_bc";
   a.label = "CCIL (learned) + Stable-BC";
   a.description = "Stable-BC on CCIL's corrective labels from a learned dynamics model";
   a.loss = Loss::kStableBC;
-  a.transform = [](const datasets::Dataset& demos, uint64_t seed) {
-    return augment::ccil_learned_augment(demos, augment::LearnedCcilOptions{}, seed);
-  };
   a.compared_with = {"bc", "stable_bc", "ccil_learned", "ccil_stable_bc"};
   a.relative_cost = 6.0;
   return a;

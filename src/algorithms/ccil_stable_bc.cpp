@@ -1,18 +1,16 @@
 // CCIL's augmented data trained with the Stable-BC loss.
 #include "stablebc/algorithms/algorithm.h"
-#include "stablebc/augment/ccil.h"
 
 namespace stablebc::algorithms {
 
+Algorithm ccil();
+
 Algorithm ccil_stable_bc() {
-  Algorithm a;
+  Algorithm a = ccil();  // its data transform
   a.name = "ccil_stable_bc";
   a.label = "CCIL + Stable-BC";
   a.description = "Stable-BC on CCIL's augmented data (known dynamics)";
   a.loss = Loss::kStableBC;
-  a.transform = [](const datasets::Dataset& demos, uint64_t seed) {
-    return augment::ccil_augment(demos, augment::CcilOptions{}, seed);
-  };
   a.compared_with = {"bc", "stable_bc", "ccil"};
   a.learned_dynamics_variant = "ccil_learned_stable_bc";
   a.relative_cost = 12.0;  // Stable-BC on four times the rows

@@ -4,15 +4,15 @@
 
 namespace stablebc::algorithms {
 
+Algorithm stable_bc();
+
 Algorithm stable_bc_no_a2() {
-  Algorithm a;
+  Algorithm a = stable_bc();
   a.name = "stable_bc_no_a2";
   a.label = "Stable-BC (eigenvalue term only)";
   a.description = "Stable-BC without the ||A2|| term (lambda1 = 0)";
-  a.loss = Loss::kStableBC;
   a.adjust = [](training::TrainRunConfig& c) { c.trainer.loss.lambda_a2 = 0.0; };
   a.compared_with = {"bc", "stable_bc"};
-  a.relative_cost = 3.0;
   return a;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Durations for progress lines: "42s", "3m07s", "1h05m".
+/// Durations for progress lines: "42s", "3m07s", "1h05m", and the time since a start.
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -13,6 +14,11 @@ inline std::string format_duration(double seconds) {
   if (s < 60) return std::to_string(s) + "s";
   if (s < 3600) return std::to_string(s / 60) + "m" + two(s % 60) + "s";
   return std::to_string(s / 3600) + "h" + two((s / 60) % 60) + "m";
+}
+
+/// Wall seconds since `start` (steady clock).
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace stablebc

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/seed.h"
 #include "stablebc/datasets/csv_format.h"
@@ -19,10 +20,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // Every run collects its own demonstrations, shared by the algorithms of its (demos, rep).
 class FreshDemos final : public DataPlan {

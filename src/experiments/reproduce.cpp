@@ -32,10 +32,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 // Only an empty or missing folder, or one this tool made, can be --out.
 void refuse_foreign_folder(const std::string& dir) {
   if (!fs::exists(dir) || fs::exists(dir + "/experiment.json")) return;
