@@ -115,7 +115,8 @@ stablebc_add_library(experiments
     src/experiments/run_record.cpp
     src/experiments/data_plan.cpp
     src/experiments/reproduce.cpp
-    src/experiments/summary_report.cpp)
+    src/experiments/summary_report.cpp
+    src/experiments/sweep.cpp)
 target_link_libraries(stablebc_experiments
   PUBLIC stablebc_tasks
   PRIVATE fmt::fmt Threads::Threads $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
@@ -132,6 +133,7 @@ add_executable(stablebc
   eval/inspect_command.cpp
   eval/eval_command.cpp
   eval/reproduce_command.cpp
+  eval/sweep_command.cpp
 )
 target_link_libraries(stablebc PRIVATE stablebc::experiments fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
 # The command line's private headers (src/cli) are included from the source root.

@@ -1,17 +1,21 @@
 // `stablebc inspect`: local stability of an exported policy on a dataset: how
-// many rows have a stable A1, and the spread of max Re eig(A1) and ||A2||.
+// many rows have a stable A1 (continuous and discrete criteria), and the spread
+// of max Re eig(A1), the one-step spectral radius and ||A2||.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <torch/types.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/models/torchscript_export.h"
+#include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/dynamics/dynamics.h"
+#include "stablebc/tasks/task.h"
 #include "stablebc/training/stability_report.h"
 
 namespace stablebc::cli {
@@ -19,6 +23,7 @@ namespace {
 
 struct InspectArgs {
   std::string policy, data, dynamics, json;
+  double dt = 0;  // 0: the policy's task's control step (1 without a task)
 };
 
 void run_inspect(const InspectArgs& a) {
@@ -27,7 +32,14 @@ void run_inspect(const InspectArgs& a) {
   const auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
   const auto dyn = dynamics::make_dynamics(a.dynamics.empty() ? info.dynamics : a.dynamics, info.nx);
   const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
-  const auto report = training::stability_report(fn, *dyn, data);
+  double dt = a.dt;
+  if (dt <= 0) {
+    const auto tasks = tasks::task_list();
+    dt = std::find(tasks.begin(), tasks.end(), info.task) != tasks.end()
+             ? tasks::make_task(info.task)->train_defaults().trainer.loss.eigen.dt
+             : 1.0;
+  }
+  const auto report = training::stability_report(fn, *dyn, data, dt);
   if (a.json == "-") {
     std::cout << training::report_json(report);
     return;
@@ -50,6 +62,8 @@ void add_inspect_command(CLI::App& app) {
   cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
   cmd->add_option("--dynamics", a->dynamics, "Robot dynamics (default: the policy's)")
       ->check(CLI::IsMember({"single_integrator", "quadrotor"}));
+  cmd->add_option("--dt", a->dt, "Control step of the discrete criterion (default: the policy's task's, else 1)")
+      ->check(positive());
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)");
   cmd->callback([a] { run_inspect(*a); });
 }

@@ -27,6 +27,8 @@ struct ReproduceArgs {
   std::string algs;
   std::string out;
   std::string ccil_dynamics = "known";
+  std::vector<std::string> set;  // --set KEY=VALUE
+  std::string subject_draw = tasks::to_string(experiments::ReproduceOptions{}.subject_draw);
   experiments::ReproduceOptions options;
 };
 
@@ -48,7 +50,10 @@ void run_reproduce(ReproduceArgs a) {
   if (use("--rollouts")) o.rollouts = a.options.rollouts;
   if (use("--epochs")) o.epochs = a.options.epochs;
   if (use("--seed")) o.seed = a.options.seed;
+  if (!a.set.empty()) o.training = experiments::training_settings_from(a.set, o.training);
+  if (use("--subject-draw")) o.subject_draw = tasks::parse_draw(a.subject_draw);
   o.jobs = a.options.jobs;
+  o.shared_data = a.options.shared_data;
   o.paper_curve = a.options.paper_curve;
   const auto task = tasks::make_task(task_name);
   if (!a.demos.empty()) {
@@ -99,6 +104,17 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
                   "CCIL's dynamics: known (the reference's augmentation) or learned (CCIL paper)")
       ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();
+  cmd->add_option("--set", a->set,
+                  "A training setting for every run, KEY=VALUE with the keys of a run's config.json "
+                  "(e.g. lambda1_a2=1, hidden=128,128, stability=discrete); repeatable");
+  f["--subject-draw"] = cmd->add_option("--subject-draw", a->subject_draw,
+                                        "Tasks with subjects (air_hockey): rows drawn with_replacement (the "
+                                        "reference) or without_replacement")
+                            ->check(CLI::IsMember({"with_replacement", "without_replacement"}))
+                            ->capture_default_str();
+  cmd->add_option("--data-from", o.shared_data,
+                  "Another results folder of this task and seed whose data files are reused (linked) instead of "
+                  "collected again");
   cmd->add_option("--paper-curve", o.paper_curve, "CSV of published values to draw dashed");
   cmd->add_option("--out", a->out, "Results folder (default: results/<task>)");
   cmd->callback([a] { run_reproduce(*a); });

@@ -28,6 +28,7 @@ add_executable(stablebc_tests
   test_settings.cpp
   test_algorithms.cpp
   test_stability_report.cpp
+  test_sweep.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen

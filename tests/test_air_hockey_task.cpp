@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "stablebc/models/policy.h"
@@ -44,15 +46,53 @@ TEST(AirHockeyTask, RecordsTwentyRowsASecondOneEpisodePerRally) {
 TEST(AirHockeyTask, DrawsSecondsOfRowsAndNamesTheShortfall) {
   const tasks::AirHockeyTask task;
   const auto data = task.record_subject(0, 30, 1, nullptr);
-  const auto part = task.take_amount(data, 15, 9, "p1.csv");
-  EXPECT_EQ(part.size(), 300);
-  EXPECT_TRUE(torch::equal(part.x, task.take_amount(data, 15, 9, "p1.csv").x));
-  EXPECT_FALSE(torch::equal(part.x, task.take_amount(data, 15, 10, "p1.csv").x));
-  EXPECT_THROW_WITH(task.take_amount(data, 60, 9, "p1.csv"), InputError, "p1.csv", "60 s", "1200 rows",
-                    "holds 600 rows (30.0 s)");
+  for (auto draw : {tasks::Draw::kWithReplacement, tasks::Draw::kWithoutReplacement}) {
+    const auto part = task.take_amount({data}, 15, 9, draw, "p1.csv");
+    EXPECT_EQ(part.size(), 300);
+    EXPECT_TRUE(torch::equal(part.x, task.take_amount({data}, 15, 9, draw, "p1.csv").x));
+    EXPECT_FALSE(torch::equal(part.x, task.take_amount({data}, 15, 10, draw, "p1.csv").x));
+    EXPECT_THROW_WITH(task.take_amount({data}, 60, 9, draw, "p1.csv"), InputError, "p1.csv", "60 s", "1200 rows",
+                      "holds 600 rows (30.0 s)");
+  }
   EXPECT_EQ(task.subjects(), 10);
   EXPECT_EQ(task.subjects_for(15, 3), std::vector<int64_t>({3}));
   EXPECT_EQ(task.subjects_for(1200, 3).size(), 10u);
+}
+
+// The row of `data` equal to row r of `part` (all columns), or -1.
+int64_t source_row(const datasets::Dataset& data, const datasets::Dataset& part, int64_t r) {
+  const auto s = torch::cat({data.x, data.y, data.u}, 1), p = torch::cat({part.x, part.y, part.u}, 1)[r];
+  const auto hit = (s == p).all(1).nonzero();
+  return hit.size(0) > 0 ? hit[0][0].item<int64_t>() : -1;
+}
+
+TEST(AirHockeyTask, WithReplacementDrawsAnEqualShareOfEachRecordingAsTheReference) {
+  const tasks::AirHockeyTask task;
+  const auto a = task.record_subject(0, 10, 1, nullptr), b = task.record_subject(1, 10, 1, nullptr);
+  // 8 s from two players: 80 rows of each (k rows per person), repeats allowed.
+  const auto part = task.take_amount({a, b}, 8, 3, tasks::Draw::kWithReplacement, "pool");
+  ASSERT_EQ(part.size(), 160);
+  int64_t repeats = 0;
+  std::set<int64_t> seen;
+  for (int64_t r = 0; r < 160; ++r) {
+    const auto& from = r < 80 ? a : b;
+    const int64_t row = source_row(from, part, r);
+    ASSERT_GE(row, 0) << "row " << r << " is not a row of its player's recording";
+    repeats += !seen.insert((r < 80 ? 0 : 1000) + row).second;
+    // Episode ids: the first player's as recorded, the second's shifted past them.
+    const int64_t shift = r < 80 ? 0 : *std::max_element(a.episode.begin(), a.episode.end()) + 1;
+    EXPECT_EQ(part.episode[static_cast<size_t>(r)], from.episode[static_cast<size_t>(row)] + shift);
+  }
+  // 80 draws from 200 rows repeat a row with probability ~1 (birthday bound).
+  EXPECT_GT(repeats, 0);
+  // Without replacement the pool gives distinct rows.
+  const auto distinct = task.take_amount({a, b}, 8, 3, tasks::Draw::kWithoutReplacement, "pool");
+  const auto all = datasets::concat(a, b);
+  std::set<int64_t> rows;
+  for (int64_t r = 0; r < distinct.size(); ++r) rows.insert(source_row(all, distinct, r));
+  EXPECT_EQ(static_cast<int64_t>(rows.size()), distinct.size());
+  EXPECT_THROW_WITH(task.take_amount({a, b}, 25, 3, tasks::Draw::kWithReplacement, "pool"), InputError, "pool",
+                    "250 rows", "holds 200 rows");
 }
 
 TEST(AirHockeyTask, PixelsOutsideTheImageAreNamed) {

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "stablebc/models/policy.h"
 #include "stablebc/loss/eigen_term.h"
 #include "tests/support/test_support.h"
@@ -156,6 +159,103 @@ TEST(EigenTerm, MeanReductionDividesByBatch) {
   EigenTermOptions opt;
   opt.reduction = Reduction::kMean;
   EXPECT_NEAR(evaluate(a, opt).value, 0.75, 1e-14);
+}
+
+// ---- the discrete criterion: ReLU(|eig(I + dt A)| - (1 - margin)) ----------
+
+EigenTermOptions discrete(double dt, double margin = 0.0) {
+  EigenTermOptions o;
+  o.stability = Stability::kDiscrete;
+  o.dt = dt;
+  o.margin = margin;
+  return o;
+}
+
+// Independent of eigen_term: the 2x2 one-step map's eigenvalues by the quadratic formula.
+double discrete_value_2x2(const torch::Tensor& a, double dt, double margin) {
+  double total = 0;
+  for (int64_t b = 0; b < a.size(0); ++b) {
+    const double m00 = 1 + dt * a[b][0][0].item<double>(), m01 = dt * a[b][0][1].item<double>();
+    const double m10 = dt * a[b][1][0].item<double>(), m11 = 1 + dt * a[b][1][1].item<double>();
+    const double half_tr = 0.5 * (m00 + m11), disc = 0.25 * (m00 - m11) * (m00 - m11) + m01 * m10;
+    double mod[2];
+    if (disc >= 0) mod[0] = std::fabs(half_tr + std::sqrt(disc)), mod[1] = std::fabs(half_tr - std::sqrt(disc));
+    else mod[0] = mod[1] = std::sqrt(half_tr * half_tr - disc);  // |re +- i im|
+    for (double m : mod) total += std::max(0.0, m - (1 - margin));
+  }
+  return total;
+}
+
+TEST(EigenTermDiscrete, ContinuouslyStableButSteppedDivergentIsPenalised) {
+  // Eigenvalues -2.5 and -0.5: Re < 0 passes the continuous test, but the
+  // stepped loop x + A x has eigenvalues -1.5 (diverging) and 0.5.
+  const auto a = m2(-2.5, 0.0, 0.0, -0.5);
+  EXPECT_EQ(evaluate(a).value, 0.0);
+  const auto r = evaluate(a, discrete(1.0));
+  EXPECT_NEAR(r.value, 0.5, 1e-14);
+  EXPECT_EQ(r.term.positive_eigs, 1);
+  // d|1 + a00| / d a00 = sign(-1.5) = -1: the gradient pulls a00 back towards -2.
+  EXPECT_TRUE(all_close(r.grad, m2(-1.0, 0.0, 0.0, 0.0), 1e-12));
+  // With dt = 0.5 the map is inside the circle: nothing to penalise.
+  EXPECT_EQ(evaluate(a, discrete(0.5)).value, 0.0);
+}
+
+TEST(EigenTermDiscrete, MarginShrinksTheRadius) {
+  // Eigenvalues 0 and -1 with dt = 1: mu = 1 and 0; radius 0.9 leaves 0.1.
+  const auto r = evaluate(m2(0.0, 0.0, 0.0, -1.0), discrete(1.0, 0.1));
+  EXPECT_NEAR(r.value, 0.1, 1e-14);
+  EXPECT_EQ(evaluate(m2(0.0, 0.0, 0.0, -1.0), discrete(1.0)).value, 0.0);  // |mu| = 1 is not beyond 1
+}
+
+TEST(EigenTermDiscrete, ValueAndGradientMatchAnIndependentFormulaAndFiniteDifferences) {
+  auto gen = models::make_generator(21);
+  const double dt = 0.4, margin = 0.05;
+  auto a = 2.0 * torch::randn({32, 2, 2}, gen, torch::kFloat64);
+  const auto r = evaluate(a, discrete(dt, margin));
+  ASSERT_GT(r.term.unstable_samples, 4);
+  ASSERT_LT(r.term.unstable_samples, 32);  // both sides of the circle are covered
+  EXPECT_NEAR(r.value, discrete_value_2x2(a, dt, margin), 1e-12 * (1 + r.value));
+  const auto fd = finite_difference_gradient([&](const torch::Tensor& x) { return discrete_value_2x2(x, dt, margin); },
+                                             a, 1e-6);
+  EXPECT_TRUE(all_close(r.grad, fd, 1e-6, 1e-6));
+}
+
+TEST(EigenTermDiscrete, SixBySixGradientMatchesFiniteDifferences) {
+  auto gen = models::make_generator(22);
+  const double dt = 0.01;  // the quadrotor's step
+  auto a = 60.0 * torch::randn({8, 6, 6}, gen, torch::kFloat64) - 50.0 * torch::eye(6, torch::kFloat64);
+  auto value = [&](const torch::Tensor& x) {
+    const auto mu = torch::linalg::eigvals(torch::eye(6, torch::kFloat64) + dt * x);
+    return torch::relu(torch::abs(mu) - 1.0).sum().item<double>();
+  };
+  const auto r = evaluate(a, discrete(dt));
+  ASSERT_GT(r.term.unstable_samples, 0);
+  EXPECT_NEAR(r.value, value(a), 1e-10 * (1 + r.value));
+  EXPECT_TRUE(all_close(r.grad, finite_difference_gradient(value, a, 1e-6), 1e-5, 1e-5));
+}
+
+TEST(EigenTermDiscrete, CoincidentEigenvaluesBeyondTheCircleUseTheTrace) {
+  // A = -3 I: mu = -2 twice, defective for eigvals' gradient; |tr M| - 2 = 2 exactly.
+  const auto r = evaluate(m2(-3.0, 0.0, 0.0, -3.0), discrete(1.0));
+  EXPECT_NEAR(r.value, 2.0, 1e-14);
+  EXPECT_EQ(r.term.skipped_defective, 0);
+  EXPECT_TRUE(all_close(r.grad, m2(-1.0, 0.0, 0.0, -1.0), 1e-14));
+  // Coincident but straddling nothing: inside the circle, no contribution.
+  EXPECT_EQ(evaluate(m2(-0.5, 0.0, 0.0, -0.5), discrete(1.0)).value, 0.0);
+  // A Jordan block with mu = 1.5 twice: real, one sign, beyond: the trace again.
+  const auto j = evaluate(m2(0.5, 1.0, 0.0, 0.5), discrete(1.0));
+  EXPECT_NEAR(j.value, 1.0, 1e-14);
+  EXPECT_TRUE(torch::isfinite(j.grad).all().item<bool>());
+}
+
+TEST(EigenTermDiscrete, NonFiniteSamplesAreSkippedAndBadOptionsRefused) {
+  auto a = torch::cat({m2(NAN, 0.0, 0.0, -3.0), m2(-2.5, 0.0, 0.0, -0.5)});
+  const auto r = evaluate(a, discrete(1.0));
+  EXPECT_EQ(r.term.skipped_nonfinite, 1);
+  EXPECT_NEAR(r.value, 0.5, 1e-14);
+  EXPECT_TRUE(torch::isfinite(r.grad).all().item<bool>());
+  EXPECT_THROW(evaluate(a, discrete(0.0)), c10::Error);
+  EXPECT_THROW(evaluate(a, discrete(1.0, 1.0)), c10::Error);
 }
 
 }  // namespace

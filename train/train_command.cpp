@@ -42,6 +42,9 @@ struct TrainArgs {
   std::string activation = models::to_string(generic_defaults().activation);
   std::string normalization = training::to_string(generic_defaults().normalization);
   std::string reduction = loss::to_string(generic_defaults().trainer.loss.eigen.reduction);
+  std::string stability = loss::to_string(generic_defaults().trainer.loss.eigen.stability);
+  std::string subject_draw = tasks::to_string(tasks::Draw::kWithReplacement);
+  double stability_dt = generic_defaults().trainer.loss.eigen.dt, margin = generic_defaults().trainer.loss.eigen.margin;
   bool model_based = generic_defaults().model_based, resume = false;
   double lambda1 = generic_defaults().trainer.loss.lambda_a2, lambda2 = generic_defaults().trainer.loss.lambda_eig;
   double lr = generic_defaults().trainer.lr, weight_decay = generic_defaults().trainer.weight_decay;
@@ -111,6 +114,9 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, co
     }
   }
   if (use("--reduction")) c.trainer.loss.eigen.reduction = loss::parse_reduction(a.reduction);
+  if (use("--stability")) c.trainer.loss.eigen.stability = loss::parse_stability(a.stability);
+  if (use("--stability-dt")) c.trainer.loss.eigen.dt = a.stability_dt;
+  if (use("--margin")) c.trainer.loss.eigen.margin = a.margin;
   if (use("--lambda1")) c.trainer.loss.lambda_a2 = a.lambda1;
   if (use("--lambda2")) c.trainer.loss.lambda_eig = a.lambda2;
   if (use("--lr")) c.trainer.lr = a.lr;
@@ -169,7 +175,7 @@ void run_train(TrainArgs a) {
     if (a.seconds > 0) {  // e.g. air hockey: 15 s of a player's rows, drawn as the reference does
       const auto* subjects = task ? task->subject_recordings() : nullptr;
       if (!subjects) throw UsageError("--seconds is for --task air_hockey (its players' recordings)");
-      data = subjects->take_amount(data, a.seconds, config.seed, a.data);
+      data = subjects->take_amount({data}, a.seconds, config.seed, tasks::parse_draw(a.subject_draw), a.data);
       std::cout << fmt::format("drew {} s of data: {} rows\n", a.seconds, data.size());
     }
   }
@@ -195,6 +201,9 @@ void add_train_command(CLI::App& app) {
                   "Visual: a trained autoencoder.pt to reuse (default: train one into OUT)");
   cmd->add_option("--seconds", a->seconds, "Air hockey: train on this many seconds of the data's rows (20 Hz)")
       ->check(positive());
+  cmd->add_option("--subject-draw", a->subject_draw,
+                  "With --seconds: rows drawn with_replacement (the reference) or without_replacement")
+      ->check(CLI::IsMember({"with_replacement", "without_replacement"}))->capture_default_str();
   cmd->add_option("--demos", a->demos, "Demonstrations, for algorithms that collect their own data (dart)")
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")
@@ -220,6 +229,15 @@ void add_train_command(CLI::App& app) {
                        ->check(non_negative())->capture_default_str();
   f["--reduction"] = cmd->add_option("--reduction", a->reduction, "Batch reduction of the eigenvalue term")
                          ->check(CLI::IsMember({"sum", "mean"}))->capture_default_str();
+  f["--stability"] = cmd->add_option("--stability", a->stability,
+                                     "Stability criterion: continuous (Re eig(A) < 0, the paper's) or discrete "
+                                     "(|eig(I + dt A)| < 1 - margin)")
+                         ->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
+  f["--stability-dt"] = cmd->add_option("--stability-dt", a->stability_dt,
+                                        "Discrete criterion: the control step dt (default: the task's)")
+                            ->check(positive())->capture_default_str();
+  f["--margin"] = cmd->add_option("--margin", a->margin, "Discrete criterion: the radius is 1 - margin")
+                      ->check(CLI::Range(0.0, 0.999999))->capture_default_str();
   f["--epochs"] = cmd->add_option("--epochs", a->epochs, "Training epochs")
                       ->check(positive())->capture_default_str();
   f["--lr"] = cmd->add_option("--lr", a->lr, "Adam learning rate")->check(positive())->capture_default_str();

@@ -11,6 +11,7 @@ namespace stablebc::algorithms {
   X(bc)                        \
   X(stable_bc)                 \
   X(stable_bc_no_a2)           \
+  X(stable_bc_discrete)        \
   X(ccil)                      \
   X(ccil_stable_bc)            \
   X(ccil_learned)              \

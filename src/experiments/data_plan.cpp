@@ -32,6 +32,7 @@ class FreshDemos final : public DataPlan {
     const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", store.out_dir(), key.demos, key.rep);
     auto lock = store.lock_for(path);
     std::lock_guard<std::mutex> guard(*lock);
+    store.adopt(path);
     if (fs::exists(path)) {
       d.demos = datasets::load_csv(path, task_.csv_options());
     } else {
@@ -72,6 +73,7 @@ class NestedPool final : public DataPlan {
     const std::string path = fmt::format("{}/data/{}_rep{}.csv", store.out_dir(), name_, key.rep);
     auto lock = store.lock_for(path);
     std::lock_guard<std::mutex> guard(*lock);
+    if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
     if (fs::exists(path)) pool = datasets::load_csv(path, task_.csv_options());
     if (!pool.x.defined() || pool.num_episodes() < key.demos) {
@@ -102,25 +104,17 @@ class NestedPool final : public DataPlan {
 // its amount from the pooled recordings of its repetition's subjects.
 class SubjectPools final : public DataPlan {
  public:
-  SubjectPools(const tasks::Task& task, uint64_t seed)
-      : task_(task), subjects_(*task.subject_recordings()), seed_(seed) {}
+  SubjectPools(const tasks::Task& task, uint64_t seed, tasks::Draw draw)
+      : task_(task), subjects_(*task.subject_recordings()), seed_(seed), draw_(draw) {}
 
   RunData data(const RunKey& key, DataStore& store) const override {
     const auto start = Clock::now();
-    datasets::Dataset pooled;
-    for (int64_t subject : subjects_.subjects_for(key.demos, key.rep)) {
-      auto recording = recording_of(subject, key, store);
-      if (pooled.size() > 0) {  // keep episode ids unique across subjects (rallies, not people, repeat)
-        const int64_t offset = *std::max_element(pooled.episode.begin(), pooled.episode.end()) + 1;
-        for (auto& e : recording.episode) e += offset;
-        pooled = datasets::concat(pooled, recording);
-      } else {
-        pooled = recording;
-      }
-    }
+    std::vector<datasets::Dataset> recordings;
+    for (int64_t subject : subjects_.subjects_for(key.demos, key.rep))
+      recordings.push_back(recording_of(subject, key, store));
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
-    d.demos = subjects_.take_amount(pooled, key.demos, d.seed, store.out_dir() + "/data");
+    d.demos = subjects_.take_amount(recordings, key.demos, d.seed, draw_, store.out_dir() + "/data");
     d.seconds = seconds_since(start);
     return d;
   }
@@ -130,6 +124,8 @@ class SubjectPools final : public DataPlan {
     const std::string path = fmt::format("{}/data/subject{}.csv", store.out_dir(), subject + 1);
     auto lock = store.lock_for(path);
     std::lock_guard<std::mutex> guard(*lock);
+    store.adopt(path);
+    store.adopt(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1));
     if (fs::exists(path)) return datasets::load_csv(path, task_.csv_options());
     store.log(fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id()));
     std::ostringstream report;
@@ -144,12 +140,33 @@ class SubjectPools final : public DataPlan {
   const tasks::Task& task_;
   const tasks::SubjectRecordings& subjects_;
   uint64_t seed_;
+  tasks::Draw draw_;
 };
 
 }  // namespace
 
-DataStore::DataStore(std::string out_dir, std::ostream& log, std::mutex& log_mutex)
-    : out_dir_(std::move(out_dir)), log_(log), log_mutex_(log_mutex) {}
+DataStore::DataStore(std::string out_dir, std::ostream& log, std::mutex& log_mutex, std::string shared_dir)
+    : out_dir_(std::move(out_dir)), shared_dir_(std::move(shared_dir)), log_(log), log_mutex_(log_mutex) {}
+
+void DataStore::adopt(const std::string& path) {
+  if (shared_dir_.empty() || fs::exists(path)) return;
+  const auto relative = fs::path(path).lexically_relative(out_dir_);
+  const auto source = fs::path(shared_dir_) / relative;
+  if (relative.empty() || *relative.begin() == ".." || !fs::exists(source)) return;
+  fs::create_directories(fs::path(path).parent_path());
+  // Hard links where the file system allows them; the data files are only
+  // ever replaced by a rename, never written in place, so sharing is safe.
+  const auto tmp = fs::path(path).parent_path() / ("." + fs::path(path).filename().string() + ".adopt");
+  fs::remove_all(tmp);
+  std::error_code linked;
+  fs::copy(source, tmp, fs::copy_options::recursive | fs::copy_options::create_hard_links, linked);
+  if (linked) {
+    fs::remove_all(tmp);
+    fs::copy(source, tmp, fs::copy_options::recursive);
+  }
+  fs::rename(tmp, path);
+  log(fmt::format("[reproduce] reusing {} from {}\n", relative.string(), shared_dir_));
+}
 
 std::shared_ptr<std::mutex> DataStore::lock_for(const std::string& path) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -166,13 +183,13 @@ void DataStore::log(const std::string& line) {
 
 std::unique_ptr<DataPlan> make_data_plan(const tasks::Task& task, const algorithms::Algorithm& algorithm,
                                          const std::vector<int64_t>& demo_counts, uint64_t seed,
-                                         int64_t learner_epochs) {
+                                         int64_t learner_epochs, tasks::Draw draw) {
   if (algorithm.data == algorithms::DataSource::kOwnRounds) {
     if (!task.round_collection() || task.subject_recordings())
       throw UsageError("task " + task.name() + " cannot collect the rounds that '" + algorithm.name + "' needs");
     return std::make_unique<NestedPool>(task, &algorithm, demo_counts, seed, learner_epochs);
   }
-  if (task.subject_recordings()) return std::make_unique<SubjectPools>(task, seed);
+  if (task.subject_recordings()) return std::make_unique<SubjectPools>(task, seed, draw);
   if (task.nested_demos()) return std::make_unique<NestedPool>(task, nullptr, demo_counts, seed, learner_epochs);
   return std::make_unique<FreshDemos>(task, seed);
 }

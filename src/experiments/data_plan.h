@@ -30,15 +30,21 @@ namespace stablebc::experiments {
 /// The data folder of a results folder, shared by parallel jobs.
 class DataStore {
  public:
-  /// Progress lines go to `log`, serialised by `log_mutex`.
-  DataStore(std::string out_dir, std::ostream& log, std::mutex& log_mutex);
+  /// Progress lines go to `log`, serialised by `log_mutex`. `shared_dir`
+  /// (may be empty) is another results folder of the same task and seed whose
+  /// data files may be reused instead of collected again.
+  DataStore(std::string out_dir, std::ostream& log, std::mutex& log_mutex, std::string shared_dir = "");
   const std::string& out_dir() const { return out_dir_; }
+  /// When `path` (a file or folder under out_dir) is missing and the shared
+  /// folder has it, links (or copies) it in. Call while holding lock_for(path).
+  void adopt(const std::string& path);
   /// Held while a file is read or made, so that it is made once.
   std::shared_ptr<std::mutex> lock_for(const std::string& path);
   void log(const std::string& line);
 
  private:
   std::string out_dir_;
+  std::string shared_dir_;
   std::ostream& log_;
   std::mutex& log_mutex_;
   std::mutex mu_;
@@ -62,9 +68,9 @@ class DataPlan {
 /// subject pools for tasks with subjects, own rounds for algorithms that
 /// collect their own data, nested prefixes for tasks whose data nests, fresh
 /// demonstrations otherwise. `learner_epochs` > 0 overrides the epochs of
-/// the learners inside own rounds.
+/// the learners inside own rounds; `draw` is how subject pools draw.
 std::unique_ptr<DataPlan> make_data_plan(const tasks::Task& task, const algorithms::Algorithm& algorithm,
                                          const std::vector<int64_t>& demo_counts, uint64_t seed,
-                                         int64_t learner_epochs);
+                                         int64_t learner_epochs, tasks::Draw draw);
 
 }  // namespace stablebc::experiments

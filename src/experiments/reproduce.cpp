@@ -16,6 +16,7 @@
 #include <ostream>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/common/atomic_file.h"
@@ -60,12 +61,20 @@ void claim_folder(const ReproduceOptions& o, const std::string& task) {
     if (stored.at("task") != task)
       throw InputError(o.out_dir + " holds results of task '" + stored.at("task").get<std::string>() +
                        "', not '" + task + "'; choose another --out");
-    for (const char* key : {"seed", "epochs", "rollouts"})
-      if (stored.value(key, nlohmann::json()) != settings.at(key))
-        throw InputError(fmt::format("{} holds results made with --{} {}, this run asks for {}; "
+    // Folders from before a key existed were made with its default.
+    const nlohmann::json before = {{"training", nlohmann::json::object()}, {"subject_draw", "with_replacement"}};
+    const std::pair<const char*, const char*> keys[] = {{"seed", "--seed"},
+                                                        {"epochs", "--epochs"},
+                                                        {"rollouts", "--rollouts"},
+                                                        {"training", "the training settings (--set)"},
+                                                        {"subject_draw", "--subject-draw"}};
+    for (const auto& [key, said] : keys) {
+      const auto was = stored.contains(key) ? stored.at(key) : before.value(key, nlohmann::json());
+      if (was != settings.at(key))
+        throw InputError(fmt::format("{} holds results made with {} {}, this run asks for {}; "
                                      "choose another --out",
-                                     o.out_dir, key, stored.value(key, nlohmann::json()).dump(),
-                                     settings.at(key).dump()));
+                                     o.out_dir, said, was.dump(), settings.at(key).dump()));
+    }
     if (stored != settings) write_text_atomically(marker, settings.dump(2) + "\n");
     return;
   }
@@ -90,6 +99,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   const auto& demos = run.demos;
 
   auto config = task.train_config(key.algorithm);
+  training::apply_config_json(config, o.training, "the reproduction's training settings");
   config.seed = r.train_seed;
   if (o.epochs > 0) config.trainer.epochs = o.epochs;
   config.trainer.log_every = 0;
@@ -100,6 +110,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
     const std::string work = fmt::format("{}/data/demos{}_rep{}_prepared", o.out_dir, key.demos, key.rep);
     auto lock = store.lock_for(work);
     std::lock_guard<std::mutex> guard(*lock);
+    store.adopt(work);
     task.prepare(config, demos, work, nullptr);
   }
   const auto train_start = Clock::now();
@@ -127,10 +138,70 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
 }  // namespace
 
 std::string reproduce_settings_json(const std::string& task, const ReproduceOptions& o) {
-  const nlohmann::json j = {{"task", task},         {"demos", o.demos}, {"reps", o.reps},
-                            {"algorithms", o.algorithms}, {"seed", o.seed},   {"epochs", o.epochs},
-                            {"rollouts", o.rollouts}};
+  const nlohmann::json j = {{"task", task},
+                            {"demos", o.demos},
+                            {"reps", o.reps},
+                            {"algorithms", o.algorithms},
+                            {"seed", o.seed},
+                            {"epochs", o.epochs},
+                            {"rollouts", o.rollouts},
+                            {"training", nlohmann::json::parse(o.training)},
+                            {"subject_draw", tasks::to_string(o.subject_draw)}};
   return j.dump(2) + "\n";
+}
+
+namespace {
+
+// Keys of config.json that say which run a record is, not how it trains.
+const char* const kRunKeys[] = {"task", "algorithm", "loss", "loss_form", "seed", "encoder", "train_rows",
+                                "validation_rows"};
+
+// The overlay as an object of settings; UsageError for keys that name the run.
+nlohmann::json training_object(const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
+  }
+  if (!j.is_object()) throw InputError(source + ": training settings must be a JSON object");
+  for (const char* key : kRunKeys)
+    if (j.contains(key))
+      throw UsageError(fmt::format("{}: '{}' names the run; it cannot be set for a whole reproduction", source, key));
+  return j;
+}
+
+}  // namespace
+
+std::string training_settings_from(const std::vector<std::string>& assignments, const std::string& base) {
+  nlohmann::json j = training_object(base, "training settings");
+  for (const auto& a : assignments) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == a.size())
+      throw UsageError("--set expects KEY=VALUE, got '" + a + "'");
+    std::string key = a.substr(0, eq);
+    const std::string value = a.substr(eq + 1);
+    if (key == "lambda1") key = "lambda1_a2";
+    else if (key == "lambda2" || key == "lambda") key = "lambda2_eig";
+    nlohmann::json v = nlohmann::json::parse(value, nullptr, /*allow_exceptions=*/false);
+    if (v.is_discarded()) {  // 128,128 -> [128, 128]; continuous -> "continuous"
+      v = value;
+      if (value.find(',') != std::string::npos) {
+        nlohmann::json list = nlohmann::json::array();
+        std::stringstream in(value);
+        std::string part;
+        bool numbers = true;
+        while (std::getline(in, part, ',')) {
+          auto x = nlohmann::json::parse(part, nullptr, false);
+          if (x.is_discarded() || !x.is_number()) numbers = false;
+          list.push_back(x);
+        }
+        if (numbers) v = list;
+      }
+    }
+    j[key] = v;
+  }
+  return j.dump();
 }
 
 std::string apply_reproduce_settings(ReproduceOptions& o, const std::string& text, const std::string& source) {
@@ -181,6 +252,15 @@ std::string apply_reproduce_settings(ReproduceOptions& o, const std::string& tex
       o.epochs = count(true);
     } else if (key == "rollouts") {
       o.rollouts = count(true);
+    } else if (key == "training") {
+      o.training = training_object(value.dump(), source + ": key 'training'").dump();
+    } else if (key == "subject_draw") {
+      if (!value.is_string()) throw fail("with_replacement or without_replacement");
+      try {
+        o.subject_draw = tasks::parse_draw(value.get<std::string>());
+      } catch (const UsageError&) {
+        throw fail("with_replacement or without_replacement");
+      }
     } else {
       throw InputError(fmt::format("{}: unknown key '{}'", source, key));
     }
@@ -209,14 +289,29 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         o.algorithms.begin() + static_cast<std::ptrdiff_t>(i))
       o.algorithms.erase(o.algorithms.begin() + static_cast<std::ptrdiff_t>(i--));
   if (o.rollouts <= 0) o.rollouts = task.default_rollouts();
+  o.training = training_object(o.training, "training settings").dump();  // canonical: the marker compares it
   std::map<std::string, std::unique_ptr<DataPlan>> plans;
-  for (const auto& a : o.algorithms)
-    plans[a] = make_data_plan(task, task.algorithm(a), o.demos, o.seed, o.epochs);
+  for (const auto& a : o.algorithms) {
+    plans[a] = make_data_plan(task, task.algorithm(a), o.demos, o.seed, o.epochs, o.subject_draw);
+    auto check = task.train_config(a);  // a bad value stops the reproduction before its first run
+    training::apply_config_json(check, o.training, "training settings");
+  }
   if (o.demos.empty() || o.reps <= 0) throw UsageError("reproduce: need at least one demo count and rep");
   constexpr int64_t kMaxRuns = 1000000;  // far beyond any grid; keeps the plan in memory
   if (o.reps > kMaxRuns || static_cast<int64_t>(o.demos.size() * o.algorithms.size()) * o.reps > kMaxRuns)
     throw UsageError(fmt::format("reproduce: --reps {} with {} demo counts and {} algorithms is more "
                                  "than {} runs", o.reps, o.demos.size(), o.algorithms.size(), kMaxRuns));
+  if (!o.shared_data.empty()) {  // its data must be what this grid would collect: same task, same seed
+    const auto marker = o.shared_data + "/experiment.json";
+    std::ifstream in(marker);
+    const auto shared = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!in || shared.is_discarded() || !shared.is_object())
+      throw InputError(o.shared_data + " is not a stablebc results folder to share data from (no readable experiment.json)");
+    if (shared.value("task", "") != task.name() || shared.value("seed", nlohmann::json()) != nlohmann::json(o.seed))
+      throw InputError(fmt::format("{} holds data of task '{}' with seed {}; this grid is task '{}' with seed {}",
+                                   o.shared_data, shared.value("task", ""), shared.value("seed", nlohmann::json()).dump(),
+                                   task.name(), o.seed));
+  }
   refuse_foreign_folder(o.out_dir);  // before the lock, which would leave a file in it
   const FolderLock owner(o.out_dir, "stablebc reproduce --task " + task.name());
   claim_folder(o, task.name());
@@ -247,7 +342,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
 
   const size_t finished_before = records.size();
   std::mutex mu;
-  DataStore store(o.out_dir, log, mu);
+  DataStore store(o.out_dir, log, mu, o.shared_data);
   std::atomic<size_t> next{0};
   size_t done = 0, running = 0;
   std::exception_ptr failure;

@@ -39,11 +39,28 @@ struct ReproduceOptions {
   uint64_t seed = 0;                             ///< base seed of every run's seeds
   int64_t epochs = 0;                            ///< 0: the task's default
   std::string paper_curve;                       ///< CSV (method,test_case,demos,cost) to draw dashed
+  /// Training settings over every run's (task defaults, then the algorithm's
+  /// own): a JSON object of config.json keys, e.g. {"lambda1_a2": 1}. Keys that
+  /// name the run (task, algorithm, loss, seed, ...) are refused.
+  std::string training = "{}";
+  tasks::Draw subject_draw = tasks::Draw::kWithReplacement;  ///< tasks with subjects: how rows are drawn
+  /// A results folder of the same task, seed and subject draw whose data
+  /// files (demonstrations, recordings, prepared work) are reused instead of
+  /// collected again: they depend on the seeds only. Empty: none.
+  std::string shared_data;
 };
+
+/// `KEY=VALUE` assignments (`--set`) as a training-settings object: VALUE is
+/// read as JSON (a number, a string in quotes, a list) or, failing that, as a
+/// comma-separated list of numbers or a bare string. The paper's names
+/// lambda1, lambda2 and lambda stand for lambda1_a2, lambda2_eig and
+/// lambda2_eig. They go over `base` (an object of the same kind).
+/// UsageError naming a malformed assignment.
+std::string training_settings_from(const std::vector<std::string>& assignments, const std::string& base = "{}");
 
 /// The run-defining settings of a reproduction as JSON, the format of the
 /// results folder's experiment.json and of `reproduce --config`: task, demos,
-/// reps, algorithms, seed, epochs, rollouts.
+/// reps, algorithms, seed, epochs, rollouts, training, subject_draw.
 std::string reproduce_settings_json(const std::string& task, const ReproduceOptions& options);
 /// Applies such JSON (all keys or some) over `options` and returns the task it
 /// names (empty if none). InputError naming `source` and the key for an

@@ -18,47 +18,57 @@ namespace {
 // eigendecomposition itself).
 struct SampleScreen {
   bool finite = true;
-  int64_t positive = 0;  // eigenvalues with Re > 0
+  int64_t positive = 0;  // unstable eigenvalues (Re > 0, or |mu| beyond the radius)
   double gap = 0;        // smallest distance between two eigenvalues
   double scale = 1;      // 1 + largest |eig|
+  double largest_imag = 0;  // largest |Im eig|
+  bool one_sign = false;    // every real part of one sign
 };
 
-// 2x2 in closed form: eig = tr/2 +- sqrt(disc), disc = ((a - d)/2)^2 + bc.
-SampleScreen screen_2x2(const double* m) {
+// Which eigenvalues count as unstable: Re > 0, or |mu| > radius (discrete).
+struct Criterion {
+  bool discrete = false;
+  double radius = 1.0;
+  bool unstable(const std::complex<double>& e) const { return discrete ? std::abs(e) > radius : e.real() > 0; }
+};
+
+SampleScreen screen_eigenvalues(const std::complex<double>* eig, int64_t n, const Criterion& c) {
   SampleScreen s;
+  s.gap = std::numeric_limits<double>::infinity();
+  double largest = 0;
+  int64_t negative_real = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    s.positive += c.unstable(eig[i]);
+    largest = std::max(largest, std::abs(eig[i]));
+    s.largest_imag = std::max(s.largest_imag, std::fabs(eig[i].imag()));
+    negative_real += eig[i].real() < 0;
+    for (int64_t j = i + 1; j < n; ++j) s.gap = std::min(s.gap, std::abs(eig[i] - eig[j]));
+  }
+  s.scale = 1.0 + largest;
+  s.one_sign = negative_real == 0 || negative_real == n;
+  return s;
+}
+
+// 2x2 in closed form: eig = tr/2 +- sqrt(disc), disc = ((a - d)/2)^2 + bc.
+SampleScreen screen_2x2(const double* m, const Criterion& c) {
   const double half_tr = 0.5 * (m[0] + m[3]);
   const double half_diff = 0.5 * (m[0] - m[3]);
   const double disc = half_diff * half_diff + m[1] * m[2];
   const double root = std::sqrt(std::fabs(disc));
-  if (disc >= 0) {  // real pair half_tr +- root
-    s.positive = (half_tr + root > 0) + (half_tr - root > 0);
-    s.scale = 1.0 + std::fabs(half_tr) + root;
-  } else {  // complex pair with real part half_tr
-    s.positive = half_tr > 0 ? 2 : 0;
-    s.scale = 1.0 + std::sqrt(half_tr * half_tr + root * root);
-  }
+  std::complex<double> eig[2];
+  if (disc >= 0) eig[0] = {half_tr + root, 0.0}, eig[1] = {half_tr - root, 0.0};
+  else eig[0] = {half_tr, root}, eig[1] = {half_tr, -root};
+  auto s = screen_eigenvalues(eig, 2, c);
   s.gap = 2.0 * root;
   return s;
 }
 
-SampleScreen screen_eigenvalues(const std::complex<double>* eig, int64_t n) {
-  SampleScreen s;
-  s.gap = std::numeric_limits<double>::infinity();
-  double largest = 0;
-  for (int64_t i = 0; i < n; ++i) {
-    s.positive += eig[i].real() > 0;
-    largest = std::max(largest, std::abs(eig[i]));
-    for (int64_t j = i + 1; j < n; ++j) s.gap = std::min(s.gap, std::abs(eig[i] - eig[j]));
-  }
-  s.scale = 1.0 + largest;
-  return s;
-}
-
-std::vector<SampleScreen> screen(const torch::Tensor& a) {
+// `m` holds the matrices whose eigenvalues are classified (A, or I + dt A).
+std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) {
   torch::NoGradGuard no_grad;
-  const int64_t batch = a.size(0), n = a.size(1);
-  auto ad = a.detach().to(torch::kFloat64).contiguous();
-  const double* p = ad.data_ptr<double>();
+  const int64_t batch = m_in.size(0), n = m_in.size(1);
+  auto md = m_in.detach().to(torch::kFloat64).contiguous();
+  const double* p = md.data_ptr<double>();
   std::vector<SampleScreen> out(static_cast<size_t>(batch));
   // Larger matrices: Eigen's real Schur (no eigenvectors) with one solver
   // reused for the batch; for these sizes several times cheaper than
@@ -71,7 +81,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& a) {
     out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
     if (!out[b].finite) continue;
     if (n == 2) {
-      out[b] = screen_2x2(mb);
+      out[b] = screen_2x2(mb, c);
       continue;
     }
     m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
@@ -81,7 +91,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& a) {
       continue;
     }
     const auto& eig = solver.eigenvalues();
-    out[b] = screen_eigenvalues(eig.data(), n);
+    out[b] = screen_eigenvalues(eig.data(), n, c);
   }
   return out;
 }
@@ -130,13 +140,24 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
   const double tol = options.defect_tol >= 0.0 ? options.defect_tol
                      : a.scalar_type() == torch::kFloat64 ? 1e-6
                                                           : 1e-3;
-  // Samples whose eigenvalues all have Re > 0 contribute sum_i Re eig_i = tr(A)
-  // exactly: no eigendecomposition, and a gradient (the identity) that stays
-  // finite however close the eigenvalues are. Only samples with eigenvalues on
-  // both sides of the imaginary axis need the differentiable eigvals.
-  std::vector<int64_t> mixed, all_unstable;
+  const bool discrete = options.stability == Stability::kDiscrete;
+  if (discrete && !(options.dt > 0 && std::isfinite(options.dt)))
+    TORCH_CHECK(false, "eigen_term: the discrete criterion needs a positive dt, got ", options.dt);
+  if (discrete && !(options.margin >= 0 && options.margin < 1))
+    TORCH_CHECK(false, "eigen_term: the discrete criterion needs a margin in [0, 1), got ", options.margin);
+  const Criterion criterion{discrete, 1.0 - options.margin};
   const int64_t n = a.size(1);
-  const auto screened = screen(a);
+  // The matrices whose eigenvalues are tested: A, or the one-step map I + dt A.
+  const auto m = discrete ? torch::eye(n, a.options().requires_grad(false)) + options.dt * a : a;
+  // Continuous: samples whose eigenvalues all have Re > 0 contribute
+  // sum_i Re eig_i = tr(A) exactly: no eigendecomposition, and a gradient (the
+  // identity) that stays finite however close the eigenvalues are. Only samples
+  // with eigenvalues on both sides of the imaginary axis need the
+  // differentiable eigvals. Discrete: |mu| is not linear in M, so every
+  // unstable sample needs eigvals, except the (nearly) coincident real
+  // eigenvalues of one sign, whose |mu| sum to |tr M|.
+  std::vector<int64_t> mixed, by_trace;
+  const auto screened = screen(m, criterion);
   for (int64_t b = 0; b < batch; ++b) {
     const auto& s = screened[b];
     if (!s.finite) {
@@ -146,31 +167,38 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
     out.positive_eigs += s.positive;
     if (s.positive == 0) continue;
     ++out.unstable_samples;
-    if (s.positive == n) all_unstable.push_back(b);
-    else if (s.gap < tol * s.scale) ++out.skipped_defective;
+    const bool defective = s.gap < tol * s.scale;
+    if (!discrete && s.positive == n) by_trace.push_back(b);
+    else if (discrete && defective && s.positive == n && s.one_sign && s.largest_imag < tol * s.scale)
+      by_trace.push_back(b);
+    else if (defective) ++out.skipped_defective;
     else mixed.push_back(b);
   }
-  if (mixed.empty() && all_unstable.empty()) return out;
+  if (mixed.empty() && by_trace.empty()) return out;
 
-  // Selects rows of `a`; a view when every sample is selected, so that the
+  // Selects rows of `m`; a view when every sample is selected, so that the
   // backward hook below never lands on the caller's tensor.
   auto rows_of = [&](std::vector<int64_t>& rows) {
-    if (static_cast<int64_t>(rows.size()) == batch) return a.view(a.sizes());
+    if (static_cast<int64_t>(rows.size()) == batch) return m.view(m.sizes());
     // cloned: the backward of index_select keeps the index beyond this call
     auto idx = torch::from_blob(rows.data(), {static_cast<int64_t>(rows.size())}, torch::kLong);
-    return a.index_select(0, idx.clone());
+    return m.index_select(0, idx.clone());
   };
   torch::Tensor value;
-  if (!all_unstable.empty())
-    value = rows_of(all_unstable).diagonal(0, -2, -1).sum();
+  if (!by_trace.empty()) {
+    auto trace = rows_of(by_trace).diagonal(0, -2, -1).sum(-1);
+    value = discrete ? (trace.abs() - static_cast<double>(n) * criterion.radius).sum() : trace.sum();
+  }
   if (!mixed.empty()) {
-    auto mixed_a = rows_of(mixed);
-    if (mixed_a.requires_grad()) {
+    auto mixed_m = rows_of(mixed);
+    if (mixed_m.requires_grad()) {
       auto zeroed = out.zeroed_gradients;
-      mixed_a.register_hook(
+      mixed_m.register_hook(
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
-    auto eig_part = torch::relu(torch::real(torch::linalg::eigvals(mixed_a))).sum();
+    const auto eig = torch::linalg::eigvals(mixed_m);
+    auto eig_part = discrete ? torch::relu(torch::abs(eig) - criterion.radius).sum()
+                             : torch::relu(torch::real(eig)).sum();
     value = value.defined() ? value + eig_part : eig_part;
   }
   if (options.reduction == Reduction::kMean) value = value / static_cast<double>(batch);

@@ -33,6 +33,16 @@ std::string to_string(Reduction reduction) {
   return reduction == Reduction::kSum ? "sum" : "mean";
 }
 
+Stability parse_stability(const std::string& name) {
+  if (name == "continuous") return Stability::kContinuous;
+  if (name == "discrete") return Stability::kDiscrete;
+  throw InputError("unknown stability criterion '" + name + "' (expected continuous or discrete)");
+}
+
+std::string to_string(Stability stability) {
+  return stability == Stability::kContinuous ? "continuous" : "discrete";
+}
+
 LossTerms stable_bc_loss(const PolicyFn& policy, const dynamics::Dynamics* dyn,
                          const torch::Tensor& state, const torch::Tensor& target, int64_t nx,
                          const StableBcLossOptions& options) {

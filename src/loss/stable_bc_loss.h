@@ -24,6 +24,9 @@ LossForm parse_loss_form(const std::string& name);
 std::string to_string(LossForm form);
 Reduction parse_reduction(const std::string& name);
 std::string to_string(Reduction reduction);
+/// "continuous" or "discrete"; InputError otherwise.
+Stability parse_stability(const std::string& name);
+std::string to_string(Stability stability);
 
 struct StableBcLossOptions {
   LossForm form = LossForm::kBC;

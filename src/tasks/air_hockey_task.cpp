@@ -60,7 +60,7 @@ AirHockeyTask::AirHockeyTask(AirHockeyTaskConfig config)
         TaskInfo i;
         i.name = "air_hockey";
         i.nx = 2, i.ny = 4, i.nu = 2;
-        i.algorithms = {"bc", "stable_bc", "stable_bc_no_a2"};
+        i.algorithms = {"bc", "stable_bc", "stable_bc_no_a2", "stable_bc_discrete"};
         i.default_algorithms = {"bc", "stable_bc"};
         i.default_demos = {15, 60, 120, config.combined_seconds};
         i.data_unit = "seconds of data";
@@ -134,27 +134,73 @@ datasets::Dataset AirHockeyTask::record_subject(int64_t player, int64_t seconds,
   return datasets::make_dataset(x, y, u, episode, t);
 }
 
-datasets::Dataset AirHockeyTask::take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
-                                             const std::string& source) const {
+namespace {
+
+// Rows `index` of `d` (time order kept by the caller), with episode ids shifted by `offset`.
+datasets::Dataset rows_of(const datasets::Dataset& d, const std::vector<int64_t>& index, int64_t offset) {
+  std::vector<int64_t> episode, t;
+  for (int64_t i : index) {
+    episode.push_back(d.episode[static_cast<size_t>(i)] + offset);
+    t.push_back(d.t[static_cast<size_t>(i)]);
+  }
+  const auto idx = torch::tensor(index, torch::kInt64);
+  return datasets::make_dataset(d.x.index_select(0, idx), d.y.index_select(0, idx), d.u.index_select(0, idx),
+                                episode, t);
+}
+
+// The recordings one after the other, episode ids kept unique (rallies, not people, repeat).
+datasets::Dataset pool(const std::vector<datasets::Dataset>& recordings) {
+  datasets::Dataset pooled = recordings.front();
+  for (size_t k = 1; k < recordings.size(); ++k) {
+    const int64_t offset = *std::max_element(pooled.episode.begin(), pooled.episode.end()) + 1;
+    std::vector<int64_t> all(static_cast<size_t>(recordings[k].size()));
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int64_t>(i);
+    pooled = datasets::concat(pooled, rows_of(recordings[k], all, offset));
+  }
+  return pooled;
+}
+
+}  // namespace
+
+datasets::Dataset AirHockeyTask::take_amount(const std::vector<datasets::Dataset>& recordings, int64_t amount,
+                                             uint64_t seed, Draw draw, const std::string& source) const {
   const double hz = c_.game.table.control_hz;
   const int64_t rows = static_cast<int64_t>(std::llround(static_cast<double>(amount) * hz));
   if (amount <= 0) throw UsageError(fmt::format("--seconds must be positive, got {}", amount));
-  if (rows > recording.size())
-    throw InputError(fmt::format("{}: {} s of data asked for ({} rows at {:.0f} Hz), but it holds {} rows ({:.1f} s)",
-                                 source, amount, rows, hz, recording.size(),
-                                 static_cast<double>(recording.size()) / hz));
+  if (recordings.empty()) throw InputError(source + ": no recordings to draw from");
   auto rng = make_rng(seed, SeedPurpose::kAmountDraw);
-  auto order = permutation(rng, recording.size());
-  order.resize(static_cast<size_t>(rows));
-  std::sort(order.begin(), order.end());  // keep the rows in time order
-  const auto index = torch::tensor(order, torch::kInt64);
-  std::vector<int64_t> episode, t;
-  for (int64_t i : order) {
-    episode.push_back(recording.episode[static_cast<size_t>(i)]);
-    t.push_back(recording.t[static_cast<size_t>(i)]);
+  auto shortfall = [&](int64_t asked, int64_t held) {
+    return InputError(fmt::format("{}: {:g} s of data asked for ({} rows at {:.0f} Hz), but it holds {} rows "
+                                  "({:.1f} s)",
+                                  source, static_cast<double>(asked) / hz, asked, hz, held,
+                                  static_cast<double>(held) / hz));
+  };
+  if (draw == Draw::kWithoutReplacement) {
+    const auto pooled = pool(recordings);
+    if (rows > pooled.size()) throw shortfall(rows, pooled.size());
+    auto order = permutation(rng, pooled.size());
+    order.resize(static_cast<size_t>(rows));
+    std::sort(order.begin(), order.end());  // keep the rows in time order
+    return rows_of(pooled, order, 0);
   }
-  return datasets::make_dataset(recording.x.index_select(0, index), recording.y.index_select(0, index),
-                                recording.u.index_select(0, index), episode, t);
+  // With replacement, as the reference's random.choices: an equal share from
+  // each recording (the combined set: k rows of each person), at most as many
+  // rows as it holds so that "seconds of data" stays true.
+  const auto n = static_cast<int64_t>(recordings.size());
+  datasets::Dataset drawn;
+  int64_t offset = 0;
+  for (int64_t k = 0; k < n; ++k) {
+    const auto& rec = recordings[static_cast<size_t>(k)];
+    const int64_t share = rows / n + (k < rows % n ? 1 : 0);
+    if (share > rec.size()) throw shortfall(share, rec.size());
+    std::vector<int64_t> index(static_cast<size_t>(share));
+    for (auto& i : index) i = static_cast<int64_t>(uniform_below(rng, static_cast<uint64_t>(rec.size())));
+    std::sort(index.begin(), index.end());  // time order; a row drawn twice appears twice
+    auto part = rows_of(rec, index, offset);
+    if (rec.size() > 0) offset += *std::max_element(rec.episode.begin(), rec.episode.end()) + 1;
+    drawn = drawn.size() > 0 ? datasets::concat(drawn, part) : part;
+  }
+  return drawn;
 }
 
 void AirHockeyTask::validate_data(const datasets::Dataset& data, const std::string& source) const {
@@ -176,23 +222,24 @@ training::TrainRunConfig AirHockeyTask::train_defaults() const {
   training::TrainRunConfig c;
   c.task = name();
   c.dynamics = "single_integrator";  // the paddle integrates its velocity; the puck's g is unknown (model-free)
-  c.hidden = {128, 128};
+  // The reference's own air-hockey recipe (spec, air hockey, "Training"): 6-64-64-2 ReLU,
+  // Adam 1e-4, 4000 epochs of 10 steps (batch = rows / 10), the eigenvalue term summed.
+  // Until 0.3 this project used 128-128, Adam 1e-3, 1000 epochs and the mean
+  // (reachable as --hidden 128,128 --lr 1e-3 --epochs 1000 --reduction mean).
+  c.hidden = {64, 64};
   c.activation = models::Activation::kReLU;
   // The reference's normalisation, ((x0 - 0.55) * 6.5, x1 * 5, (p - c) / c), with this camera's centre c.
   const double cx = (c_.game.camera.width - 1) / 2.0, cy = (c_.game.camera.height - 1) / 2.0;
   c.input_mean = {0.55, 0.0, cx, cy, cx, cy};
   c.input_std = {1 / 6.5, 1 / 5.0, cx, cy, cx, cy};
   c.val_fraction = 0.0;
-  // Not given by the paper: 128-128 ReLU, Adam 1e-3, 1000 epochs of 10 steps (batch = rows / 10).
-  c.trainer.lr = 1e-3;
-  c.trainer.epochs = 1000;
+  c.trainer.lr = 1e-4;
+  c.trainer.epochs = 4000;
   c.trainer.batch_size = 0;
   c.trainer.loss.lambda_a2 = 0.1;
   c.trainer.loss.lambda_eig = 10.0;
-  // The eigenvalue term averaged over the batch: summed (the reference), its
-  // weight would grow with the batch, 30 rows at 15 s to 2400 at 1200 s, and
-  // confound the data-amount factor of the experiment.
-  c.trainer.loss.eigen.reduction = loss::Reduction::kMean;
+  c.trainer.loss.eigen.reduction = loss::Reduction::kSum;
+  c.trainer.loss.eigen.dt = 1.0 / c_.game.table.control_hz;  // the discrete criterion's step: one frame
   c.trainer.log_every = 100;
   return c;
 }

@@ -61,9 +61,10 @@ class AirHockeyTask final : public Task, public SubjectRecordings {
   /// episode per rally; progress and the player's hit statistics to `log`.
   datasets::Dataset record_subject(int64_t subject, int64_t amount, uint64_t seed,
                                    std::ostream* log) const override;
-  /// amount seconds of rows (amount x 20), drawn without replacement.
-  datasets::Dataset take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
-                                const std::string& source) const override;
+  /// amount seconds of rows (amount x 20): with replacement, amount x 20 / n
+  /// from each of the n recordings (the reference); without, from their pool.
+  datasets::Dataset take_amount(const std::vector<datasets::Dataset>& recordings, int64_t amount, uint64_t seed,
+                                Draw draw, const std::string& source) const override;
   /// The player (0-based) in the policies' test protocol: how well the
   /// demonstrator itself does, for comparison.
   EvalResult evaluate_subject(int64_t subject, const EvalOptions& options) const override;

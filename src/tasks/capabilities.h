@@ -16,10 +16,19 @@ namespace stablebc::tasks {
 struct EvalOptions;
 struct EvalResult;
 
+/// How take_amount draws its rows from the recordings.
+enum class Draw {
+  kWithReplacement,     ///< the reference's random.choices: an equal share of the rows from each recording
+  kWithoutReplacement,  ///< distinct rows of the pooled recordings, in time order (this project until 0.3)
+};
+/// "with_replacement" or "without_replacement"; UsageError otherwise.
+Draw parse_draw(const std::string& name);
+std::string to_string(Draw draw);
+
 /// Demonstrators whose recordings are kept apart (air hockey's players, the
 /// paper's subjects): each subject is recorded once; repetition `rep` at data
 /// amount `amount` trains on the pooled recordings of subjects_for(amount,
-/// rep), of which take_amount draws `amount` (e.g. seconds of rows).
+/// rep), from which take_amount draws `amount` (e.g. seconds of rows).
 class SubjectRecordings {
  public:
   virtual ~SubjectRecordings() = default;
@@ -30,9 +39,11 @@ class SubjectRecordings {
   /// `amount` of subject `subject`'s (0-based) demonstrations; progress to `log` (may be null).
   virtual datasets::Dataset record_subject(int64_t subject, int64_t amount, uint64_t seed,
                                            std::ostream* log) const = 0;
-  /// InputError naming `source` when the recording holds less than `amount`.
-  virtual datasets::Dataset take_amount(const datasets::Dataset& recording, int64_t amount, uint64_t seed,
-                                        const std::string& source) const = 0;
+  /// `amount` drawn from `recordings` (those of subjects_for, in its order),
+  /// their episode ids kept apart. InputError naming `source` when a
+  /// recording holds less than its share (or the pool less than `amount`).
+  virtual datasets::Dataset take_amount(const std::vector<datasets::Dataset>& recordings, int64_t amount,
+                                        uint64_t seed, Draw draw, const std::string& source) const = 0;
   /// The subject itself in the policies' test protocol, for comparison.
   virtual EvalResult evaluate_subject(int64_t subject, const EvalOptions& options) const = 0;
 };

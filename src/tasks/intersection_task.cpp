@@ -53,7 +53,7 @@ IntersectionTask::IntersectionTask(envs::IntersectionConfig env)
         i.name = "intersection";
         i.nx = 2, i.ny = 2, i.nu = 2;
         i.algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc",
-                        "bc_state_noise"};
+                        "bc_state_noise", "stable_bc_discrete"};
         i.default_algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
         i.default_demos = {2, 5, 10, 20};
         i.paper_curve = "intersection_paper.csv";

@@ -68,7 +68,7 @@ QuadrotorTask::QuadrotorTask(QuadrotorTaskConfig config)
         TaskInfo i;
         i.name = "quadrotor";
         i.nx = 6, i.ny = 0, i.nu = 3;
-        i.algorithms = {"bc", "stable_bc", "dart"};
+        i.algorithms = {"bc", "stable_bc", "dart", "stable_bc_discrete"};
         i.default_demos = {5, 10, 20, 40, 60, 100};
         i.tests = {{1, "action noise", "success rate", false}};
         // Demonstration d is flown from seeds of (seed, d, attempt), so the data nests.
@@ -108,6 +108,7 @@ training::TrainRunConfig QuadrotorTask::train_defaults() const {
   c.trainer.epochs = 1000;
   c.trainer.batch_size = 0;
   c.trainer.loss.lambda_eig = 1e-4;  // model-based lambda
+  c.trainer.loss.eigen.dt = c_.room.dt;  // the discrete criterion's step: the room's Euler step
   c.trainer.log_every = 100;
   return c;
 }

@@ -10,6 +10,16 @@
 
 namespace stablebc::tasks {
 
+Draw parse_draw(const std::string& name) {
+  if (name == "with_replacement") return Draw::kWithReplacement;
+  if (name == "without_replacement") return Draw::kWithoutReplacement;
+  throw UsageError("unknown draw '" + name + "' (expected with_replacement or without_replacement)");
+}
+
+std::string to_string(Draw draw) {
+  return draw == Draw::kWithReplacement ? "with_replacement" : "without_replacement";
+}
+
 Task::Task(TaskInfo info) : info_(std::move(info)) {
   for (const auto& a : info_.algorithms) algorithms::find_algorithm(a);  // registered, or a bug here
   for (const auto& a : info_.default_algorithms)

@@ -72,7 +72,7 @@ VisualTask::VisualTask(VisualTaskConfig config)
         TaskInfo i;
         i.name = "visual";
         i.nx = 2, i.ny = static_cast<int64_t>(config.env.image_size) * config.env.image_size, i.nu = 2;
-        i.algorithms = {"bc", "stable_bc"};
+        i.algorithms = {"bc", "stable_bc", "stable_bc_discrete"};
         i.default_demos = {100, 250, 500, 1000};
         i.data_unit = "data points";
         i.tests = {{1, "random start and goal", "final state error", true}};

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace stablebc::training {
@@ -36,8 +37,9 @@ nlohmann::json to_json(const Quantiles& q) {
 }  // namespace
 
 StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::Dynamics& dyn,
-                                 const datasets::Dataset& data) {
+                                 const datasets::Dataset& data, double dt) {
   TORCH_CHECK(data.size() > 0, "stability_report: no rows");
+  TORCH_CHECK(dt > 0 && std::isfinite(dt), "stability_report: dt must be positive, got ", dt);
   const int64_t nx = data.nx(), ny = data.ny();
   auto closed = loss::closed_loop_jacobian(policy, dyn, data.state().to(torch::kFloat64), nx,
                                            /*include_environment=*/false, /*create_graph=*/false);
@@ -45,6 +47,7 @@ StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::D
   auto j = closed.jacobian.to(torch::kFloat64);
   auto a1 = j.narrow(2, 0, nx);
   auto max_re = torch::real(torch::linalg::eigvals(a1)).amax(-1);
+  auto radius = torch::abs(torch::linalg::eigvals(torch::eye(nx, a1.options()) + dt * a1)).amax(-1);
   auto a2 = ny > 0 ? torch::linalg::matrix_norm(j.narrow(2, nx, ny), "fro", {-2, -1},
                                                 /*keepdim=*/false, c10::nullopt)
                    : torch::zeros({data.size()}, torch::kFloat64);
@@ -52,13 +55,17 @@ StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::D
   r.rows = data.size();
   r.stable_fraction = (max_re < 0).to(torch::kFloat64).mean().item<double>();
   r.max_real_eig = quantiles(max_re);
+  r.dt = dt;
+  r.discrete_stable_fraction = (radius < 1).to(torch::kFloat64).mean().item<double>();
+  r.spectral_radius = quantiles(radius);
   r.a2_norm = quantiles(a2);
   return r;
 }
 
 std::string report_table(const StabilityReport& r) {
-  std::string t = fmt::format("rows: {}\nlocally stable rows (all Re eig(A1) < 0): {:.1f}%\n\n",
-                              r.rows, 100.0 * r.stable_fraction);
+  std::string t = fmt::format("rows: {}\nlocally stable rows, continuous (all Re eig(A1) < 0): {:.1f}%\n"
+                              "locally stable rows, discrete (all |eig(I + {:g} A1)| < 1): {:.1f}%\n\n",
+                              r.rows, 100.0 * r.stable_fraction, r.dt, 100.0 * r.discrete_stable_fraction);
   t += fmt::format("{:<18} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "quantity", "min", "p10",
                    "median", "p90", "max", "mean");
   auto row = [&](const char* name, const Quantiles& q) {
@@ -66,6 +73,7 @@ std::string report_table(const StabilityReport& r) {
                      q.min, q.p10, q.p50, q.p90, q.max, q.mean);
   };
   row("max Re eig(A1)", r.max_real_eig);
+  row("max |eig(I+dt A1)|", r.spectral_radius);
   row("||A2||_F", r.a2_norm);
   return t;
 }
@@ -74,6 +82,9 @@ std::string report_json(const StabilityReport& r) {
   nlohmann::json j = {{"rows", r.rows},
                       {"stable_fraction", r.stable_fraction},
                       {"max_real_eig_a1", to_json(r.max_real_eig)},
+                      {"dt", r.dt},
+                      {"discrete_stable_fraction", r.discrete_stable_fraction},
+                      {"spectral_radius_one_step", to_json(r.spectral_radius)},
                       {"a2_frobenius_norm", to_json(r.a2_norm)}};
   return j.dump(2) + "\n";
 }

@@ -1,7 +1,9 @@
 #pragma once
 /// \file
 /// Local stability of a policy on data (paper Section III): for every row, the
-/// eigenvalues of A1 = df/dx + df/du dpi/dx and the norm of A2 = df/du dpi/dy.
+/// eigenvalues of A1 = df/dx + df/du dpi/dx and the norm of A2 = df/du dpi/dy,
+/// under both criteria: continuous (Re eig(A1) < 0) and discrete (the
+/// one-step map I + dt A1 of a system stepped every dt has spectral radius < 1).
 #include <string>
 #include <vector>
 
@@ -19,11 +21,14 @@ struct StabilityReport {
   int64_t rows = 0;
   double stable_fraction = 0;    ///< rows where every eigenvalue of A1 has Re < 0
   Quantiles max_real_eig;        ///< of max_i Re eig_i(A1) over rows
+  double dt = 1.0;               ///< the control step of the discrete criterion
+  double discrete_stable_fraction = 0;  ///< rows where every |eig(I + dt A1)| < 1
+  Quantiles spectral_radius;     ///< of max_i |eig_i(I + dt A1)| over rows
   Quantiles a2_norm;             ///< of ||A2||_F over rows (zeros when ny = 0)
 };
 
 StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::Dynamics& dyn,
-                                 const datasets::Dataset& data);
+                                 const datasets::Dataset& data, double dt = 1.0);
 
 std::string report_table(const StabilityReport& report);
 std::string report_json(const StabilityReport& report);

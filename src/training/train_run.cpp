@@ -56,6 +56,9 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
       {"lambda1_a2", t.loss.lambda_a2},
       {"lambda2_eig", t.loss.lambda_eig},
       {"eig_reduction", loss::to_string(t.loss.eigen.reduction)},
+      {"stability", loss::to_string(t.loss.eigen.stability)},
+      {"stability_dt", t.loss.eigen.dt},
+      {"stability_margin", t.loss.eigen.margin},
       {"lr", t.lr},
       {"weight_decay", t.weight_decay},
       {"epochs", t.epochs},
@@ -132,6 +135,9 @@ void apply_config_json(TrainRunConfig& c, const std::string& text, const std::st
       else if (key == "lambda1_a2") t.loss.lambda_a2 = get_double();
       else if (key == "lambda2_eig") t.loss.lambda_eig = get_double();
       else if (key == "eig_reduction") t.loss.eigen.reduction = loss::parse_reduction(get_string());
+      else if (key == "stability") t.loss.eigen.stability = loss::parse_stability(get_string());
+      else if (key == "stability_dt") t.loss.eigen.dt = get_double();
+      else if (key == "stability_margin") t.loss.eigen.margin = get_double();
       else if (key == "lr") t.lr = get_double();
       else if (key == "weight_decay") t.weight_decay = get_double();
       else if (key == "epochs") t.epochs = get_int();
@@ -167,6 +173,10 @@ void apply_config_json(TrainRunConfig& c, const std::string& text, const std::st
       throw InputError(fmt::format("{}: key '{}' must be a finite number >= 0, got {}", source, name, v));
   if (!(c.val_fraction >= 0 && c.val_fraction <= 0.95))
     throw InputError(fmt::format("{}: key 'val_fraction' must be in 0..0.95, got {}", source, c.val_fraction));
+  if (!(t.loss.eigen.dt > 0) || !std::isfinite(t.loss.eigen.dt))
+    throw InputError(fmt::format("{}: key 'stability_dt' must be a positive number, got {}", source, t.loss.eigen.dt));
+  if (!(t.loss.eigen.margin >= 0 && t.loss.eigen.margin < 1))
+    throw InputError(fmt::format("{}: key 'stability_margin' must be in [0, 1), got {}", source, t.loss.eigen.margin));
 }
 
 TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std::ostream* log) {

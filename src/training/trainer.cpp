@@ -29,10 +29,14 @@ std::string fingerprint(const TrainerOptions& o, const models::Policy& policy,
   auto sum_of = [](const torch::Tensor& t) { return t.defined() ? t.sum().item<double>() : 0.0; };
   const double maps = sum_of(policy->input_mean()) + 3.0 * sum_of(policy->input_std()) +
                       7.0 * sum_of(policy->output_scale()) + 11.0 * sum_of(policy->output_offset());
-  return fmt::format("form={} l_a2={:.17g} l_eig={:.17g} red={} lr={:.17g} wd={:.17g} batch={} "
+  const auto& e = o.loss.eigen;
+  const std::string criterion = e.stability == loss::Stability::kContinuous
+                                    ? ""  // as before the criterion existed: older checkpoints still resume
+                                    : fmt::format(" discrete(dt={:.17g},margin={:.17g})", e.dt, e.margin);
+  return fmt::format("form={} l_a2={:.17g} l_eig={:.17g} red={}{} lr={:.17g} wd={:.17g} batch={} "
                      "seed={} policy={}-{}[{}]{}-{} maps={:.17g} data={}:{:.17g}",
                      loss::to_string(o.loss.form), o.loss.lambda_a2, o.loss.lambda_eig,
-                     loss::to_string(o.loss.eigen.reduction), o.lr, o.weight_decay, batch_size,
+                     loss::to_string(e.reduction), criterion, o.lr, o.weight_decay, batch_size,
                      o.seed, p.nx(), p.ny(), widths, models::to_string(p.activation()), p.nu(),
                      maps, train.size(), checksum);
 }
