@@ -116,10 +116,21 @@ stablebc_add_library(experiments
     src/experiments/data_plan.cpp
     src/experiments/reproduce.cpp
     src/experiments/summary_report.cpp
-    src/experiments/sweep.cpp)
+    src/experiments/sweep.cpp
+    src/experiments/code_version.cpp)
 target_link_libraries(stablebc_experiments
   PUBLIC stablebc_tasks
   PRIVATE fmt::fmt Threads::Threads $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+# The commit the library is built from, refreshed at every build: run records name it.
+add_custom_target(stablebc_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/stablebc_commit.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/WriteCommit.cmake
+  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/stablebc_commit.h
+  COMMENT "Noting the source commit")
+add_dependencies(stablebc_experiments stablebc_commit)
+target_include_directories(stablebc_experiments PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+set_source_files_properties(src/experiments/code_version.cpp PROPERTIES
+                            COMPILE_DEFINITIONS STABLEBC_VERSION="${PROJECT_VERSION}")
 
 # ---- the stablebc command line ----------------------------------------------
 add_executable(stablebc

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -54,6 +55,12 @@ void run_reproduce(ReproduceArgs a) {
   if (use("--subject-draw")) o.subject_draw = tasks::parse_draw(a.subject_draw);
   o.jobs = a.options.jobs;
   o.shared_data = a.options.shared_data;
+  o.only = a.options.only;
+  o.data_only = a.options.data_only;
+  o.emit_jobs = a.options.emit_jobs;
+  std::error_code no_proc;  // the job lists call this very binary
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", no_proc);
+  if (!no_proc) o.executable = self.string();
   o.paper_curve = a.options.paper_curve;
   const auto task = tasks::make_task(task_name);
   if (!a.demos.empty()) {
@@ -112,6 +119,13 @@ void add_reproduce_command(CLI::App& app) {
                                         "reference) or without_replacement")
                             ->check(CLI::IsMember({"with_replacement", "without_replacement"}))
                             ->capture_default_str();
+  cmd->add_option("--only", o.only,
+                  "Only these runs of the grid, e.g. stable_bc/demos5_rep3 (a run record's command); no summary")
+      ->delimiter(',');
+  cmd->add_flag("--data-only", o.data_only, "With --only: collect and prepare those runs' data, train nothing");
+  cmd->add_option("--emit-jobs", o.emit_jobs,
+                  "Write the runs left as job lists into this folder (jobs.txt and data.txt for GNU parallel, "
+                  "slurm.sbatch, data.sbatch and submit.sh for Slurm) instead of running them");
   cmd->add_option("--data-from", o.shared_data,
                   "Another results folder of this task and seed whose data files are reused (linked) instead of "
                   "collected again");

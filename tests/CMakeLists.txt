@@ -98,5 +98,8 @@ endif()
 add_test(NAME cli_settings
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_settings
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_settings.cmake)
+add_test(NAME cli_job_lists
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_job_lists
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_job_lists.cmake)
 add_test(NAME cli_range_checks
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

@@ -5,8 +5,11 @@
 #include <csignal>
 #include <unistd.h>
 
+#include <algorithm>
 #include <optional>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
@@ -62,6 +65,35 @@ TEST(FolderLock, AnotherProcessIsRefusedAndAKilledHolderFreesTheFolder) {
   EXPECT_NO_THROW(FolderLock(folder, "after the kill"));
   close(ready[0]);
   close(ready[1]);
+}
+
+TEST(FolderLock, SharedHoldersCoexistAndExcludeAnOwner) {
+  TempDir dir;
+  const auto shared = FolderLock::Mode::kShared;
+  std::optional<FolderLock> job1(std::in_place, dir.file("results"), "job 1", shared);
+  EXPECT_NO_THROW(FolderLock(dir.file("results"), "job 2", shared));  // the jobs of one list
+  EXPECT_THROW_WITH(FolderLock(dir.file("results"), "a whole reproduction"), InputError, "is in use by");
+  job1.reset();
+  std::optional<FolderLock> owner(std::in_place, dir.file("results"), "owner");
+  EXPECT_THROW_WITH(FolderLock(dir.file("results"), "job 3", shared), InputError, "is in use by", "owner");
+}
+
+TEST(FileLock, SerialisesThreadsOnOnePath) {
+  TempDir dir;
+  const std::string path = dir.file("data.lock");
+  int inside = 0, most = 0;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 50; ++i) {
+        const FileLock held(path);
+        most = std::max(most, ++inside);
+        std::this_thread::yield();
+        --inside;
+      }
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(most, 1);
 }
 
 }  // namespace

@@ -70,6 +70,9 @@ TEST(TrainingSettings, ReachEveryRunAndDefineTheFolder) {
     EXPECT_EQ(c.at("lambda1_a2"), 0.5);
     EXPECT_EQ(c.at("stability"), "discrete");
     EXPECT_EQ(c.at("lambda2_eig"), 10.0);  // the task's, untouched
+    // The record's command carries the settings, in a form --set reads back.
+    EXPECT_NE(r.command.find(" --set lambda1_a2=0.5 --set stability=discrete "), std::string::npos) << r.command;
+    EXPECT_NE(r.command.find(" --only stable_bc/demos2_rep"), std::string::npos) << r.command;
   }
   EXPECT_EQ(read_json(out + "/experiment.json").at("training").at("lambda1_a2"), 0.5);
   // Other settings in the same folder would mix two experiments.

@@ -13,12 +13,12 @@
 
 namespace stablebc {
 
-FolderLock::FolderLock(const std::string& dir, const std::string& what) {
+FolderLock::FolderLock(const std::string& dir, const std::string& what, Mode mode) {
   ensure_directory(dir);
   const std::string path = dir + "/" + kFileName;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw InputError(path + ": cannot create lock file (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  if (::flock(fd_, (mode == Mode::kExclusive ? LOCK_EX : LOCK_SH) | LOCK_NB) != 0) {
     const int err = errno;
     char holder[256] = {0};
     const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
@@ -31,11 +31,27 @@ FolderLock::FolderLock(const std::string& dir, const std::string& what) {
     throw InputError(dir + " is in use by " + who +
                      "; wait for it to finish or choose another --out");
   }
-  // The holder's description, for the message of whoever comes second.
+  // The holder's description, for the message of whoever comes second (of
+  // shared holders, the latest).
   const std::string me = "pid " + std::to_string(::getpid()) + " (" + what + ")\n";
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) < 0) {
     // The lock itself holds; only the description is missing.
   }
+}
+
+FileLock::FileLock(const std::string& path) {
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(path + ": cannot create lock file (" + std::strerror(errno) + ")");
+  while (::flock(fd_, LOCK_EX) != 0) {
+    if (errno == EINTR) continue;
+    const int err = errno;
+    ::close(fd_);
+    throw InputError(path + ": cannot lock (" + std::strerror(err) + ")");
+  }
+}
+
+FileLock::~FileLock() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 FolderLock::~FolderLock() {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/folder_lock.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/seed.h"
@@ -30,8 +31,7 @@ class FreshDemos final : public DataPlan {
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
     const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", store.out_dir(), key.demos, key.rep);
-    auto lock = store.lock_for(path);
-    std::lock_guard<std::mutex> guard(*lock);
+    const auto held = store.hold(path);
     store.adopt(path);
     if (fs::exists(path)) {
       d.demos = datasets::load_csv(path, task_.csv_options());
@@ -42,6 +42,7 @@ class FreshDemos final : public DataPlan {
     d.seconds = seconds_since(start);
     return d;
   }
+  std::string data_id(const RunKey& key) const override { return fmt::format("demos{}_rep{}", key.demos, key.rep); }
 
  private:
   const tasks::Task& task_;
@@ -71,8 +72,7 @@ class NestedPool final : public DataPlan {
     d.seed = derive_seed(seed_, own_ ? SeedPurpose::kOwnRounds : SeedPurpose::kNestedPool,
                          {static_cast<uint64_t>(key.rep)});
     const std::string path = fmt::format("{}/data/{}_rep{}.csv", store.out_dir(), name_, key.rep);
-    auto lock = store.lock_for(path);
-    std::lock_guard<std::mutex> guard(*lock);
+    const auto held = store.hold(path);
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
     if (fs::exists(path)) pool = datasets::load_csv(path, task_.csv_options());
@@ -90,6 +90,7 @@ class NestedPool final : public DataPlan {
     d.seconds = seconds_since(start);
     return d;
   }
+  std::string data_id(const RunKey& key) const override { return fmt::format("{}_rep{}", name_, key.rep); }
 
  private:
   const tasks::Task& task_;
@@ -118,12 +119,16 @@ class SubjectPools final : public DataPlan {
     d.seconds = seconds_since(start);
     return d;
   }
+  std::string data_id(const RunKey& key) const override {
+    std::string id = "subjects";
+    for (int64_t s : subjects_.subjects_for(key.demos, key.rep)) id += fmt::format("_{}", s + 1);
+    return id;
+  }
 
  private:
   datasets::Dataset recording_of(int64_t subject, const RunKey& key, DataStore& store) const {
     const std::string path = fmt::format("{}/data/subject{}.csv", store.out_dir(), subject + 1);
-    auto lock = store.lock_for(path);
-    std::lock_guard<std::mutex> guard(*lock);
+    const auto held = store.hold(path);
     store.adopt(path);
     store.adopt(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1));
     if (fs::exists(path)) return datasets::load_csv(path, task_.csv_options());
@@ -168,11 +173,13 @@ void DataStore::adopt(const std::string& path) {
   log(fmt::format("[reproduce] reusing {} from {}\n", relative.string(), shared_dir_));
 }
 
-std::shared_ptr<std::mutex> DataStore::lock_for(const std::string& path) {
-  std::lock_guard<std::mutex> lock(mu_);
-  auto& m = locks_[path];
-  if (!m) m = std::make_shared<std::mutex>();
-  return m;
+std::unique_ptr<FileLock> DataStore::hold(const std::string& path) {
+  // One lock file per data path, out of the data folder's way; flock
+  // serialises threads (each opens its own descriptor) and processes alike.
+  std::string name = fs::path(path).lexically_relative(out_dir_).string();
+  std::replace(name.begin(), name.end(), '/', '_');
+  ensure_directory(out_dir_ + "/.locks");
+  return std::make_unique<FileLock>(out_dir_ + "/.locks/" + name + ".lock");
 }
 
 void DataStore::log(const std::string& line) {

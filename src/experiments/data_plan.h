@@ -25,6 +25,10 @@
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/tasks/task.h"
 
+namespace stablebc {
+class FileLock;
+}
+
 namespace stablebc::experiments {
 
 /// The data folder of a results folder, shared by parallel jobs.
@@ -38,8 +42,9 @@ class DataStore {
   /// When `path` (a file or folder under out_dir) is missing and the shared
   /// folder has it, links (or copies) it in. Call while holding lock_for(path).
   void adopt(const std::string& path);
-  /// Held while a file is read or made, so that it is made once.
-  std::shared_ptr<std::mutex> lock_for(const std::string& path);
+  /// Held while a file under out_dir is read or made, so that it is made
+  /// once, by one thread of one process (the jobs of a job list share folders).
+  std::unique_ptr<FileLock> hold(const std::string& path);
   void log(const std::string& line);
 
  private:
@@ -47,8 +52,6 @@ class DataStore {
   std::string shared_dir_;
   std::ostream& log_;
   std::mutex& log_mutex_;
-  std::mutex mu_;
-  std::map<std::string, std::shared_ptr<std::mutex>> locks_;
 };
 
 /// A run's demonstrations and the seed they were made with.
@@ -62,6 +65,9 @@ class DataPlan {
  public:
   virtual ~DataPlan() = default;
   virtual RunData data(const RunKey& key, DataStore& store) const = 0;
+  /// Names the data `key` trains on: runs with the same id share it (the
+  /// data jobs of a job list collect each id once).
+  virtual std::string data_id(const RunKey& key) const = 0;
 };
 
 /// The plan for `algorithm` in a grid of `demo_counts` with base seed `seed`:

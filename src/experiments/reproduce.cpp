@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +17,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -24,6 +28,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
+#include "stablebc/experiments/code_version.h"
 #include "stablebc/experiments/data_plan.h"
 #include "stablebc/experiments/summary_report.h"
 
@@ -86,21 +91,20 @@ std::string record_path(const std::string& out, const RunKey& k) {
   return fmt::format("{}/runs/{}/demos{}_rep{}.json", out, k.algorithm, k.demos, k.rep);
 }
 
-RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
-                  DataStore& store) {
-  RunRecord r;
-  r.task = task.name();
-  r.key = key;
-  r.train_seed = train_seed(o.seed, key.rep);
-  r.eval_seed = eval_seed(o.seed, key.rep);
-  const auto run = plan.data(key, store);
-  r.data_seed = run.seed;
-  r.collect_seconds = run.seconds;
-  const auto& demos = run.demos;
+// A run's data and training settings, its shared task work done (the visual autoencoder).
+struct PreparedRun {
+  RunData data;
+  training::TrainRunConfig config;
+};
 
-  auto config = task.train_config(key.algorithm);
+PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
+                        DataStore& store) {
+  PreparedRun p;
+  p.data = plan.data(key, store);
+  auto& config = p.config;
+  config = task.train_config(key.algorithm);
   training::apply_config_json(config, o.training, "the reproduction's training settings");
-  config.seed = r.train_seed;
+  config.seed = train_seed(o.seed, key.rep);
   if (o.epochs > 0) config.trainer.epochs = o.epochs;
   config.trainer.log_every = 0;
   config.trainer.checkpoint_every = std::max<int64_t>(1, config.trainer.epochs / 8);
@@ -108,11 +112,27 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   config.resume = true;  // an interrupted training continues from its checkpoint
   {  // task work shared by the repetition's algorithms (the visual autoencoder)
     const std::string work = fmt::format("{}/data/demos{}_rep{}_prepared", o.out_dir, key.demos, key.rep);
-    auto lock = store.lock_for(work);
-    std::lock_guard<std::mutex> guard(*lock);
+    const auto held = store.hold(work);
     store.adopt(work);
-    task.prepare(config, demos, work, nullptr);
+    task.prepare(config, p.data.demos, work, nullptr);
   }
+  return p;
+}
+
+RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
+                  DataStore& store) {
+  RunRecord r;
+  r.task = task.name();
+  r.key = key;
+  r.train_seed = train_seed(o.seed, key.rep);
+  r.eval_seed = eval_seed(o.seed, key.rep);
+  r.command = run_command(task.name(), o, key);
+  r.code = code_version();
+  auto prepared = prepare_run(task, o, key, plan, store);
+  r.data_seed = prepared.data.seed;
+  r.collect_seconds = prepared.data.seconds;
+  const auto& demos = prepared.data.demos;
+  const auto& config = prepared.config;
   const auto train_start = Clock::now();
   const auto data = task.training_data(key.algorithm, demos, r.train_seed);
   const auto trained = training::run_training(config, data, nullptr);
@@ -278,6 +298,95 @@ uint64_t eval_seed(uint64_t base, int64_t rep) {
   return derive_seed(base, SeedPurpose::kRunEvaluation, {static_cast<uint64_t>(rep)});
 }
 
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  const bool safe = !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_.,=+-/:@%", c) != nullptr;
+  });
+  if (safe) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+template <typename T>
+std::string comma_list(const std::vector<T>& v) {
+  std::string out;
+  for (const auto& x : v) out += fmt::format("{}{}", out.empty() ? "" : ",", x);
+  return out;
+}
+
+// The run's command as a job: from any directory, with the binary's path.
+std::string job_line(const std::string& task, const ReproduceOptions& o, const RunKey& key, bool data_only) {
+  auto command = run_command(task, o, key);
+  command = shell_quote(o.executable) + command.substr(std::string("stablebc").size());
+  if (data_only) command += " --data-only";
+  return "cd " + shell_quote(fs::absolute(o.out_dir).lexically_normal().string()) + " && " + command + "\n";
+}
+
+std::string array_script(const std::string& dir, const std::string& list, size_t count, const std::string& what) {
+  if (count == 0) return "#!/bin/sh\n# " + what + ": nothing to do.\nexit 0\n";
+  return fmt::format("#!/bin/sh\n"
+                     "# {}: one Slurm array task per line of {}, one CPU each.\n"
+                     "#SBATCH --job-name=stablebc-{}\n"
+                     "#SBATCH --array=1-{}\n"
+                     "#SBATCH --ntasks=1\n"
+                     "#SBATCH --cpus-per-task=1\n"
+                     "#SBATCH --output={}/logs/{}-%a.out\n"
+                     "line=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {})\n"
+                     "exec sh -c \"$line\"\n",
+                     what, list, fs::path(list).stem().string(), count, shell_quote(dir),
+                     fs::path(list).stem().string(), shell_quote(list));
+}
+
+// jobs.txt (one line per run left), data.txt (one line per data item those
+// runs need, to run first), and the Slurm arrays over them.
+void write_job_lists(const tasks::Task& task, const ReproduceOptions& o, const std::vector<RunKey>& todo,
+                     const std::map<std::string, std::unique_ptr<DataPlan>>& plans, std::ostream& log) {
+  const std::string dir = fs::absolute(o.emit_jobs).lexically_normal().string();
+  ensure_directory(dir + "/logs");
+  std::string jobs, data;
+  std::set<std::string> data_ids;
+  size_t data_count = 0;
+  for (const auto& key : todo) {
+    jobs += job_line(task.name(), o, key, false);
+    auto id = plans.at(key.algorithm)->data_id(key);
+    if (task.info().trains_encoder) id += fmt::format("+prepared_demos{}_rep{}", key.demos, key.rep);
+    if (data_ids.insert(id).second) data += job_line(task.name(), o, key, true), ++data_count;
+  }
+  write_text_atomically(dir + "/jobs.txt", jobs);
+  write_text_atomically(dir + "/data.txt", data);
+  write_text_atomically(dir + "/data.sbatch", array_script(dir, dir + "/data.txt", data_count, "data collection"));
+  write_text_atomically(dir + "/slurm.sbatch", array_script(dir, dir + "/jobs.txt", todo.size(), "the runs"));
+  const std::string submit =
+      data_count == 0 ? fmt::format("#!/bin/sh\nset -e\nsbatch {}/slurm.sbatch\n", shell_quote(dir))
+                      : fmt::format("#!/bin/sh\n# The data first, the runs once every data task has succeeded.\n"
+                                    "set -e\ndata=$(sbatch --parsable {0}/data.sbatch)\n"
+                                    "sbatch --dependency=afterok:${{data%%;*}} {0}/slurm.sbatch\n",
+                                    shell_quote(dir));
+  write_text_atomically(dir + "/submit.sh", submit);
+  log << fmt::format("[reproduce] {} runs left of task {} in {}: job lists in {}\n"
+                     "  GNU parallel:  parallel -j N < {}/data.txt && parallel -j N < {}/jobs.txt\n"
+                     "  Slurm:         sh {}/submit.sh      (or sbatch {}/slurm.sbatch alone)\n"
+                     "  then gather:   {} reproduce --config {}/experiment.json --out {}\n",
+                     todo.size(), task.name(), o.out_dir, dir, dir, dir, dir, dir, o.executable, o.out_dir, o.out_dir);
+}
+
+}  // namespace
+
+std::string run_command(const std::string& task, const ReproduceOptions& o, const RunKey& key) {
+  std::string c = fmt::format("stablebc reproduce --task {} --demos {} --reps {} --algs {} --seed {} --epochs {} "
+                              "--rollouts {}",
+                              task, comma_list(o.demos), o.reps, comma_list(o.algorithms), o.seed, o.epochs,
+                              o.rollouts);
+  const auto training = nlohmann::json::parse(o.training);  // named: items() must not outlive it
+  for (const auto& [k, v] : training.items())
+    c += " --set " + shell_quote(k + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
+  if (o.subject_draw != ReproduceOptions{}.subject_draw) c += " --subject-draw " + tasks::to_string(o.subject_draw);
+  return c + " --only " + key.id() + " --out .";
+}
+
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
@@ -312,17 +421,43 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
                                    o.shared_data, shared.value("task", ""), shared.value("seed", nlohmann::json()).dump(),
                                    task.name(), o.seed));
   }
+  // --only: single runs of this grid, each named as in the records' paths.
+  std::vector<RunKey> only;
+  for (const auto& id : o.only) {
+    RunKey key;
+    const auto slash = id.find('/');
+    long long d = 0, r = 0;
+    char tail = 0;
+    if (slash == std::string::npos ||
+        std::sscanf(id.c_str() + slash + 1, "demos%lld_rep%lld%c", &d, &r, &tail) != 2)
+      throw UsageError("--only expects ALGORITHM/demosD_repR (e.g. stable_bc/demos5_rep3), got '" + id + "'");
+    key = {id.substr(0, slash), d, r};
+    const bool in_grid = std::find(o.algorithms.begin(), o.algorithms.end(), key.algorithm) != o.algorithms.end() &&
+                         std::find(o.demos.begin(), o.demos.end(), key.demos) != o.demos.end() && key.rep >= 0 &&
+                         key.rep < o.reps;
+    if (!in_grid) throw UsageError("--only " + id + " is not a run of this grid");
+    only.push_back(key);
+  }
+  if (o.data_only && only.empty()) throw UsageError("--data-only needs --only: the runs whose data to make");
   refuse_foreign_folder(o.out_dir);  // before the lock, which would leave a file in it
-  const FolderLock owner(o.out_dir, "stablebc reproduce --task " + task.name());
+  // The single-run jobs of a job list share the folder; a whole reproduction owns it.
+  const FolderLock owner(o.out_dir, "stablebc reproduce --task " + task.name(),
+                         only.empty() ? FolderLock::Mode::kExclusive : FolderLock::Mode::kShared);
   claim_folder(o, task.name());
 
   // Every run, the finished ones read back (a corrupt record stops the run with its name).
   std::vector<RunKey> todo;
   std::vector<RunRecord> records;
+  auto wanted = [&](const RunKey& k) {
+    return only.empty() || std::any_of(only.begin(), only.end(), [&](const RunKey& x) {
+             return x.algorithm == k.algorithm && x.demos == k.demos && x.rep == k.rep;
+           });
+  };
   for (int64_t demos : o.demos)
     for (int64_t rep = 0; rep < o.reps; ++rep)
       for (const auto& alg : o.algorithms) {
         RunKey key{alg, demos, rep};
+        if (!wanted(key)) continue;
         const auto path = record_path(o.out_dir, key);
         if (fs::exists(path)) records.push_back(load_record(path, task.name(), key));
         else todo.push_back(key);
@@ -334,6 +469,21 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   };
   std::stable_sort(todo.begin(), todo.end(),
                    [&](const RunKey& a, const RunKey& b) { return cost_rank(a) > cost_rank(b); });
+  if (!o.emit_jobs.empty()) {
+    write_job_lists(task, o, todo, plans, log);
+    return records;
+  }
+  if (o.data_only) {
+    std::mutex log_mu;
+    DataStore store(o.out_dir, log, log_mu, o.shared_data);
+    torch::set_num_threads(1);
+    for (const auto& key : todo) {
+      const auto start = Clock::now();
+      prepare_run(task, o, key, *plans.at(key.algorithm), store);
+      log << fmt::format("[reproduce] data of {} ready ({:.0f}s)\n", key.id(), seconds_since(start));
+    }
+    return records;
+  }
   const size_t total = todo.size() + records.size();
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
   log << fmt::format("[reproduce] task {}: {} runs ({} already finished, {} to do) in {}, {} parallel jobs\n",
@@ -386,6 +536,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
     threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (failure) std::rethrow_exception(failure);
+  if (!only.empty()) return records;  // one job of several: the summary is the gathering run's
 
   const auto rows = summarize(records);
   write_text_atomically(o.out_dir + "/summary.csv", summary_csv(rows));

@@ -48,7 +48,20 @@ struct ReproduceOptions {
   /// files (demonstrations, recordings, prepared work) are reused instead of
   /// collected again: they depend on the seeds only. Empty: none.
   std::string shared_data;
+  /// Only these runs of the grid ("stable_bc/demos5_rep3"), and no summary:
+  /// one job of a job list. The folder is then shared with the other jobs.
+  std::vector<std::string> only;
+  bool data_only = false;  ///< with `only`: collect and prepare those runs' data, train nothing
+  /// Instead of running: write the job lists of the runs left to do into
+  /// this folder (jobs.txt, data.txt, slurm.sbatch, data.sbatch, submit.sh).
+  std::string emit_jobs;
+  std::string executable = "stablebc";  ///< the binary the job lists call
 };
+
+/// The command that runs exactly `key` of the grid `options` describes, from
+/// inside its results folder (`--out .`): every run-defining setting spelled
+/// out, so that it needs no file but the binary.
+std::string run_command(const std::string& task, const ReproduceOptions& options, const RunKey& key);
 
 /// `KEY=VALUE` assignments (`--set`) as a training-settings object: VALUE is
 /// read as JSON (a number, a string in quotes, a list) or, failing that, as a

@@ -29,7 +29,9 @@ void save_record(const RunRecord& r, const std::string& path) {
              {{"collect", r.collect_seconds}, {"train", r.train_seconds}, {"eval", r.eval_seconds}}},
             {"train_rows", r.train_rows},
             {"final_loss", r.final_loss},
-            {"tests", tests}};
+            {"tests", tests},
+            {"command", r.command},
+            {"code", r.code}};
   // The record's own hash over its compact form (keys sorted, numbers in
   // shortest round-trip form) detects a damaged or edited record on load.
   j["content_hash"] = content_hash(j.dump());
@@ -63,6 +65,8 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
     r.eval_seconds = j.at("timing_seconds").at("eval").get<double>();
     r.train_rows = j.at("train_rows").get<int64_t>();
     r.final_loss = j.at("final_loss").get<double>();
+    r.command = j.value("command", "");  // records of 0.3 have neither
+    r.code = j.value("code", "");
     for (const auto& [test, m] : j.at("tests").items()) {
       TestMetrics t;
       t.mean = m.at("mean").get<double>();

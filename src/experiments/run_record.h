@@ -32,6 +32,9 @@ struct RunRecord {
   int64_t train_rows = 0;
   double final_loss = 0;
   std::map<int, TestMetrics> tests;   ///< test case -> metrics
+  /// The command that reruns exactly this run, from its results folder (or
+  /// with another --out); and the code it was made with (code_version()).
+  std::string command, code;
 };
 
 void save_record(const RunRecord& record, const std::string& path);
