@@ -117,6 +117,7 @@ stablebc_add_library(experiments
     src/experiments/reproduce.cpp
     src/experiments/summary_report.cpp
     src/experiments/sweep.cpp
+    src/experiments/profile.cpp
     src/experiments/code_version.cpp)
 target_link_libraries(stablebc_experiments
   PUBLIC stablebc_tasks

@@ -14,6 +14,7 @@
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/profile.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/tasks/task.h"
 
@@ -29,11 +30,34 @@ struct ReproduceArgs {
   std::string out;
   std::string ccil_dynamics = "known";
   std::vector<std::string> set;  // --set KEY=VALUE
+  bool all = false, plan = false;
+  std::string profile = "quick";
   std::string subject_draw = tasks::to_string(experiments::ReproduceOptions{}.subject_draw);
   experiments::ReproduceOptions options;
 };
 
+// --all: every task's grid of a profile.
+void run_all(const ReproduceArgs& a) {
+  for (const char* flag : {"--task", "--reps"})
+    if (a.given(flag)) throw UsageError(std::string("--all runs the profile's grids; ") + flag + " does not apply");
+  if (!a.config.empty() || !a.demos.empty() || !a.algs.empty() || !a.set.empty() || !a.options.only.empty() ||
+      !a.options.emit_jobs.empty())
+    throw UsageError("--all runs the profile's grids; --config, --demos, --algs, --set, --only and --emit-jobs "
+                     "are for one task");
+  experiments::AllOptions o;
+  o.out_dir = a.out.empty() ? "results/paper" : a.out;
+  o.jobs = a.options.jobs;
+  o.seed = a.options.seed;
+  o.plan_only = a.plan;
+  o.epochs = a.options.epochs;
+  o.rollouts = a.options.rollouts;
+  o.reference_dir = reference_data_dir();
+  experiments::reproduce_all(experiments::find_profile(a.profile), o, std::cout);
+}
+
 void run_reproduce(ReproduceArgs a) {
+  if (a.all) return run_all(a);
+  if (a.given("--profile") || a.plan) throw UsageError("--profile and --plan go with --all");
   // Settings in layers: the defaults, then --config (an experiment.json), then the flags given.
   experiments::ReproduceOptions o = experiments::ReproduceOptions{};
   o.demos.clear();
@@ -119,6 +143,12 @@ void add_reproduce_command(CLI::App& app) {
                                         "reference) or without_replacement")
                             ->check(CLI::IsMember({"with_replacement", "without_replacement"}))
                             ->capture_default_str();
+  cmd->add_flag("--all", a->all, "Every task's grid of --profile, into --out/<task> (default out: results/paper)");
+  f["--profile"] = cmd->add_option("--profile", a->profile,
+                                   "With --all: quick (a subset of the paper's runs, ~30 min on 2 cores) or paper "
+                                   "(the full grid)")
+                       ->check(CLI::IsMember({"quick", "paper"}))->capture_default_str();
+  cmd->add_flag("--plan", a->plan, "With --all: print the planned runs and the time estimate, run nothing");
   cmd->add_option("--only", o.only,
                   "Only these runs of the grid, e.g. stable_bc/demos5_rep3 (a run record's command); no summary")
       ->delimiter(',');

@@ -29,6 +29,7 @@ add_executable(stablebc_tests
   test_algorithms.cpp
   test_stability_report.cpp
   test_sweep.cpp
+  test_profile.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen

@@ -522,6 +522,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
                            format_duration(elapsed), format_duration(eta), todo[i].id(),
                            record.train_seconds + record.eval_seconds, metrics);
         log.flush();
+        if (o.on_run) o.on_run(record);
         records.push_back(std::move(record));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);

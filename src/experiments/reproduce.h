@@ -20,6 +20,7 @@
 ///       runs/<alg>/demos<D>_rep<R>.json the run record (experiments/run_record.h)
 ///       summary.csv, summary.md, figures/<metric>_vs_demos.png
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -56,6 +57,8 @@ struct ReproduceOptions {
   /// this folder (jobs.txt, data.txt, slurm.sbatch, data.sbatch, submit.sh).
   std::string emit_jobs;
   std::string executable = "stablebc";  ///< the binary the job lists call
+  /// Called after each finished run, serialised with the progress lines (may be empty).
+  std::function<void(const RunRecord&)> on_run;
 };
 
 /// The command that runs exactly `key` of the grid `options` describes, from

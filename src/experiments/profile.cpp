@@ -1,0 +1,147 @@
+#include "stablebc/experiments/profile.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include "stablebc/common/duration.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/tasks/task.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+
+const std::vector<Profile>& profiles() {
+  static const std::vector<Profile> all = {
+      {"quick",
+       "a subset of the paper's runs: the smallest counts, 3 repetitions (about 30 min on 2 cores)",
+       {{"intersection", {5, 20}, {"bc", "stable_bc", "ccil", "ccil_stable_bc"}, 3},
+        {"quadrotor", {5, 10}, {"bc", "dart", "stable_bc"}, 3},
+        {"visual", {100, 500}, {"bc", "stable_bc"}, 3},
+        {"air_hockey", {15, 60}, {"bc", "stable_bc"}, 3}}},
+      {"paper",
+       "the paper's full grid, 10 repetitions (many hours on 2 cores)",
+       {{"intersection", {2, 5, 10, 20, 50, 100, 200, 500}, {"bc", "stable_bc", "ccil", "ccil_stable_bc"}, 10},
+        {"quadrotor", {5, 10, 20, 40, 60, 100}, {"bc", "dart", "stable_bc"}, 10},
+        {"visual", {100, 250, 500, 1000}, {"bc", "stable_bc"}, 10},
+        {"air_hockey", {15, 60, 120, 1200}, {"bc", "stable_bc"}, 10}}},
+  };
+  return all;
+}
+
+const Profile& find_profile(const std::string& name) {
+  for (const auto& p : profiles())
+    if (p.name == name) return p;
+  throw UsageError("unknown profile '" + name + "' (expected quick or paper)");
+}
+
+double estimated_run_seconds(const std::string& task, const std::string& algorithm, int64_t demos) {
+  // seconds = a + b * amount^p, fitted to runs of 0.4 on this machine
+  // (training and evaluation; data collection where the run makes it). The
+  // step count is fixed (epochs of 10 steps), so time grows with the batch
+  // (rows / 10) sublinearly where the step's fixed costs dominate.
+  struct Model {
+    double a, b, p;
+  };
+  const bool stable = algorithm.find("stable_bc") != std::string::npos;
+  const bool ccil = algorithm.rfind("ccil", 0) == 0;
+  Model m{20, 0.5, 1};
+  if (task == "intersection") m = stable ? Model{12, 6.7, 0.5} : Model{12, 1.8, 0.5};
+  else if (task == "quadrotor") m = stable ? Model{10, 4.0, 1} : algorithm == "dart" ? Model{10, 3.0, 1} : Model{5, 0.5, 1};
+  else if (task == "visual") m = stable ? Model{60, 0.08, 1} : Model{45, 0.04, 1};
+  else if (task == "air_hockey") m = stable ? Model{10, 6.5, 0.5} : Model{0, 4.4, 0.5};
+  return (m.a + m.b * std::pow(static_cast<double>(demos), m.p)) * (ccil ? 2.0 : 1.0);  // CCIL: about twice the rows
+}
+
+namespace {
+
+struct Planned {
+  const TaskGrid* grid;
+  size_t runs = 0, finished = 0;
+  double estimate = 0;  // seconds of one core for the runs left
+};
+
+bool finished(const std::string& out, const std::string& alg, int64_t demos, int64_t rep) {
+  return fs::exists(fmt::format("{}/runs/{}/demos{}_rep{}.json", out, alg, demos, rep));
+}
+
+}  // namespace
+
+void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& log) {
+  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  std::vector<Planned> plan;
+  size_t total = 0, done_before = 0;
+  double left = 0;
+  for (const auto& g : profile.grids) {
+    Planned p{&g};
+    const std::string out = o.out_dir + "/" + g.task;
+    for (int64_t demos : g.demos)
+      for (int64_t rep = 0; rep < g.reps; ++rep)
+        for (const auto& alg : g.algorithms) {
+          ++p.runs;
+          if (finished(out, alg, demos, rep)) ++p.finished;
+          else p.estimate += estimated_run_seconds(g.task, alg, demos);
+        }
+    total += p.runs, done_before += p.finished, left += p.estimate;
+    plan.push_back(p);
+  }
+  log << fmt::format("[all] profile {} ({}) into {}, {} parallel jobs:\n", profile.name, profile.description,
+                     o.out_dir, jobs);
+  for (const auto& p : plan) {
+    std::string demos, algs;
+    for (auto d : p.grid->demos) demos += fmt::format("{}{}", demos.empty() ? "" : ",", d);
+    for (const auto& a : p.grid->algorithms) algs += (algs.empty() ? "" : ",") + a;
+    log << fmt::format("  {:<13} demos {:<26} {:<30} x{:<3} {:>4} runs, {:>4} finished, ~{} of CPU left\n",
+                       p.grid->task, demos, algs, p.grid->reps, p.runs, p.finished, format_duration(p.estimate));
+  }
+  log << fmt::format("[all] {} runs, {} finished; estimated {} on {} cores (from the per-run costs measured "
+                     "for 0.4 on a 2-core machine)\n",
+                     total, done_before, format_duration(left / jobs), jobs);
+  log.flush();
+  if (o.plan_only) return;
+
+  // The ETA over the whole profile: the estimate of what is left, scaled by
+  // how the finished runs' estimates compare with the time they took.
+  const auto start = std::chrono::steady_clock::now();
+  size_t done = done_before;
+  double estimated_done = 0;
+  for (const auto& p : plan) {
+    const auto& g = *p.grid;
+    ReproduceOptions r;
+    r.demos = g.demos;
+    r.reps = g.reps;
+    r.algorithms = g.algorithms;
+    r.jobs = jobs;
+    r.seed = o.seed;
+    r.epochs = o.epochs;
+    r.rollouts = o.rollouts;
+    r.out_dir = o.out_dir + "/" + g.task;
+    r.on_run = [&](const RunRecord& record) {
+      ++done;
+      const double estimate = estimated_run_seconds(g.task, record.key.algorithm, record.key.demos);
+      estimated_done += estimate;
+      left = std::max(0.0, left - estimate);
+      const double elapsed = seconds_since(start);
+      const double eta = estimated_done > 0 ? left * elapsed / estimated_done : left / jobs;
+      log << fmt::format("[all] {}/{} runs of profile {} | {} elapsed, eta {} for the whole profile\n", done,
+                         total, profile.name, format_duration(elapsed), format_duration(eta));
+      if (o.on_run) o.on_run(done, total);
+    };
+    const auto task = tasks::make_task(g.task);
+    if (!o.reference_dir.empty() && !task->info().paper_curve.empty())
+      r.paper_curve = o.reference_dir + "/" + task->info().paper_curve;
+    log << fmt::format("[all] task {}: {}\n", g.task, r.out_dir);
+    reproduce(*task, r, log);
+  }
+  log << fmt::format("[all] profile {} finished: {} runs in {}; the summaries are in {}/<task>/summary.md\n",
+                     profile.name, total, format_duration(seconds_since(start)), o.out_dir);
+}
+
+}  // namespace stablebc::experiments

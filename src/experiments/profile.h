@@ -1,0 +1,57 @@
+#pragma once
+/// \file
+/// The paper as a whole: a profile is every task's grid (data amounts,
+/// algorithms, repetitions), run one task after the other into
+/// <out>/<task>/, each a resumable reproduction (experiments/reproduce.h).
+/// `paper` is the paper's full grid; `quick` a subset of its runs, with the
+/// same seeds and settings, so that a run is never made twice whichever
+/// profile made it first.
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace stablebc::experiments {
+
+struct TaskGrid {
+  std::string task;
+  std::vector<int64_t> demos;
+  std::vector<std::string> algorithms;
+  int64_t reps = 10;
+};
+
+struct Profile {
+  std::string name;
+  std::string description;
+  std::vector<TaskGrid> grids;
+};
+
+/// "quick" and "paper".
+const std::vector<Profile>& profiles();
+/// UsageError listing the names for an unknown one.
+const Profile& find_profile(const std::string& name);
+
+/// Seconds one run of `algorithm` at `demos` takes on one core of the
+/// 2-core machine this project is developed on (measured for 0.4; a linear
+/// model in the data amount per task and loss), for planning only.
+double estimated_run_seconds(const std::string& task, const std::string& algorithm, int64_t demos);
+
+struct AllOptions {
+  std::string out_dir = "results/paper";
+  int jobs = 0;       ///< parallel runs; 0: number of cores
+  uint64_t seed = 0;  ///< base seed of every task's runs
+  int64_t epochs = 0;    ///< 0: each task's; else every training's (a smoke test of the pipeline)
+  int64_t rollouts = 0;  ///< 0: each task's
+  bool plan_only = false;  ///< print the plan and stop
+  std::string reference_dir;  ///< where the paper's published curves are (drawn dashed); empty: none
+  /// Called after each finished run (tests use it to stop a reproduction midway).
+  std::function<void(size_t done, size_t total)> on_run;
+};
+
+/// Prints the plan (runs per task, already finished, estimated time), then
+/// runs every task's grid, one progress line per finished run with the ETA
+/// over the whole profile.
+void reproduce_all(const Profile& profile, const AllOptions& options, std::ostream& log);
+
+}  // namespace stablebc::experiments
