@@ -2,7 +2,7 @@
 /// \file
 /// The paper as a whole: a profile is every task's grid (data amounts,
 /// algorithms, repetitions), run one task after the other into
-/// <out>/<task>/, each a resumable reproduction (experiments/reproduce.h).
+/// OUT/TASK/, each a resumable reproduction (experiments/reproduce.h).
 /// `paper` is the paper's full grid; `quick` a subset of its runs, with the
 /// same seeds and settings, so that a run is never made twice whichever
 /// profile made it first.

@@ -62,7 +62,7 @@ struct ReproduceOptions {
 };
 
 /// The command that runs exactly `key` of the grid `options` describes, from
-/// inside its results folder (`--out .`): every run-defining setting spelled
+/// inside its results folder (with --out set to "."): every run-defining setting spelled
 /// out, so that it needs no file but the binary.
 std::string run_command(const std::string& task, const ReproduceOptions& options, const RunKey& key);
 
