@@ -34,7 +34,9 @@ TEST(Profile, QuickIsASubsetOfThePapersRuns) {
     for (auto d : q.demos) EXPECT_NE(std::find(p.demos.begin(), p.demos.end(), d), p.demos.end()) << q.task;
     // DART's rounds end at the grid's counts: the paper's smallest counts, in
     // order, give the same first rounds and so the same first episodes.
-    if (q.task == "quadrotor") EXPECT_TRUE(std::equal(q.demos.begin(), q.demos.end(), p.demos.begin()));
+    if (q.task == "quadrotor") {
+      EXPECT_TRUE(std::equal(q.demos.begin(), q.demos.end(), p.demos.begin()));
+    }
   }
   EXPECT_THROW(find_profile("full"), std::exception);
 }

@@ -86,10 +86,10 @@ std::vector<double> in_order(const std::map<int64_t, double>& by_rep) {
 }
 
 std::string sweep_csv(const std::string& key, const std::vector<SweepRow>& rows) {
-  std::string out = "key,value,demos,test_case,mean,sem,n,p_vs_baseline\n";
+  std::string out = "key,value,demos,test_case,mean,sem,n,p_vs_baseline,p_vs_default\n";
   for (const auto& r : rows)
-    out += fmt::format("{},{},{},{},{:.10g},{:.10g},{},{:.6g}\n", key, r.value, r.demos, r.test_case, r.mean, r.sem,
-                       r.n, r.p_vs_baseline);
+    out += fmt::format("{},{},{},{},{:.10g},{:.10g},{},{:.6g},{:.6g}\n", key, r.value, r.demos, r.test_case, r.mean,
+                       r.sem, r.n, r.p_vs_baseline, r.p_vs_default);
   return out;
 }
 
@@ -97,21 +97,24 @@ std::string sweep_markdown(const tasks::Task& task, const SweepOptions& o, const
                            const nlohmann::json& fallback) {
   std::string md = fmt::format("# Sweep of {} for {} on {}\n\n", o.parameter.key,
                                algorithms::find_algorithm(o.algorithm).label, task.name());
-  md += fmt::format("Task default (the paper's): {} = {}. Mean +- SEM over repetitions; p: paired t-test "
-                    "against {} on the same data and seeds.\n",
+  md += fmt::format("Task default (the paper's): {} = {}. Mean +- SEM over repetitions; p: paired t-tests "
+                    "against {} and against the default value, on the same data and seeds.\n",
                     o.parameter.key, fallback.dump(),
                     o.baseline.empty() ? "nothing" : algorithms::find_algorithm(o.baseline).label);
   std::set<int> tests;
   for (const auto& r : rows) tests.insert(r.test_case);
   for (int t : tests) {
-    md += fmt::format("\n## Test {}: {} ({}, {} is better)\n\n| {} | {} | mean +- SEM | n | p vs baseline |\n"
-                      "|---|---|---|---|---|\n",
+    md += fmt::format("\n## Test {}: {} ({}, {} is better)\n\n| {} | {} | mean +- SEM | n | p vs baseline | "
+                      "p vs default |\n|---|---|---|---|---|---|\n",
                       t, task.test_name(t), task.test_metric(t), task.test_lower_is_better(t) ? "lower" : "higher",
                       o.parameter.key, task.data_unit());
     for (const auto& r : rows)
       if (r.test_case == t)
-        md += fmt::format("| {} | {} | {:.3f} +- {:.3f} | {} | {} |\n", r.value, r.demos, r.mean, r.sem, r.n,
-                          r.value == "baseline" ? std::string("") : fmt::format("{:.3g}", r.p_vs_baseline));
+        md += fmt::format("| {} | {} | {:.3f} +- {:.3f} | {} | {} | {} |\n", r.value, r.demos, r.mean, r.sem, r.n,
+                          r.value == "baseline" ? std::string("") : fmt::format("{:.3g}", r.p_vs_baseline),
+                          r.value == "baseline" || same_value(as_json(r.value), fallback)
+                              ? std::string("")
+                              : fmt::format("{:.3g}", r.p_vs_default));
   }
   return md;
 }
@@ -160,7 +163,7 @@ void plot_sweep(const tasks::Task& task, const SweepOptions& o, const std::vecto
                         marked);
   for (int t : tests) {
     const bool lower = task.test_lower_is_better(t);
-    cmds += fmt::format("set key {} right\nset ylabel {}\nset title {}\nplot ", lower ? "top" : "bottom",
+    cmds += fmt::format("set key below horizontal maxcols 2 samplen 2\nset ylabel {}\nset title {}\nplot ",
                         plot::quoted(fmt::format("{} ({} is better)", task.test_metric(t), lower ? "lower" : "higher")),
                         plot::quoted(fmt::format("test {}: {}", t, task.test_name(t))));
     std::string series;
@@ -186,7 +189,7 @@ void plot_sweep(const tasks::Task& task, const SweepOptions& o, const std::vecto
     cmds += series + "\n";
   }
   cmds += "unset multiplot\n";
-  plot::render_png(png, cmds, std::max(760, 460 * static_cast<int>(tests.size())), 460);
+  plot::render_png(png, cmds, std::max(760, 460 * static_cast<int>(tests.size())), 540);
 }
 
 }  // namespace
@@ -245,8 +248,19 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
   };
   Scores baseline;
   if (!o.baseline.empty()) baseline = scores_of(run_point("baseline", o.baseline, o.base.training));
+  std::vector<std::pair<std::string, Scores>> points_scores;
+  for (const auto& v : o.parameter.values)
+    points_scores.emplace_back(v, scores_of(run_point(key + "=" + v, o.algorithm, point_training(v))));
+  const Scores* at_default = nullptr;  // the point at the task's own value, if swept
+  for (const auto& [v, s] : points_scores)
+    if (same_value(as_json(v), fallback)) at_default = &s;
+  // Paired over repetitions, where both have every repetition of the cell.
+  auto paired_p = [](const std::map<int64_t, double>& a, const Scores* other, const std::pair<int64_t, int>& cell) {
+    if (!other || !other->count(cell) || other->at(cell).size() != a.size() || a.size() < 2) return 1.0;
+    return stats::paired_t_test(in_order(a), in_order(other->at(cell))).p;
+  };
   std::vector<SweepRow> rows;
-  auto add_rows = [&](const std::string& value, const Scores& s) {
+  auto add_rows = [&](const std::string& value, const Scores& s, bool is_default) {
     for (const auto& [cell, by_rep] : s) {
       SweepRow r;
       r.value = value;
@@ -256,13 +270,15 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
       r.mean = stats::mean(v);
       r.sem = stats::sem(v);
       r.n = static_cast<int64_t>(v.size());
-      if (value != "baseline" && baseline.count(cell) && baseline.at(cell).size() == by_rep.size() && v.size() >= 2)
-        r.p_vs_baseline = stats::paired_t_test(v, in_order(baseline.at(cell))).p;
+      if (value != "baseline") {
+        r.p_vs_baseline = paired_p(by_rep, o.baseline.empty() ? nullptr : &baseline, cell);
+        if (!is_default) r.p_vs_default = paired_p(by_rep, at_default, cell);
+      }
       rows.push_back(r);
     }
   };
-  for (const auto& v : o.parameter.values) add_rows(v, scores_of(run_point(key + "=" + v, o.algorithm, point_training(v))));
-  if (!o.baseline.empty()) add_rows("baseline", baseline);
+  for (const auto& [v, s] : points_scores) add_rows(v, s, &s == at_default);
+  if (!o.baseline.empty()) add_rows("baseline", baseline, false);
 
   write_text_atomically(o.base.out_dir + "/sweep.csv", sweep_csv(key, rows));
   const auto md = sweep_markdown(task, o, rows, fallback);

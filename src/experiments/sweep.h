@@ -12,7 +12,7 @@
 ///       sweep.json                      the sweep this folder belongs to
 ///       KEY=VALUE/                      a results folder (experiments/reproduce.h)
 ///       baseline/                       the baseline algorithm's results folder
-///       sweep.csv                       key,value,demos,test_case,mean,sem,n,p_vs_baseline
+///       sweep.csv                       key,value,demos,test_case,mean,sem,n,p_vs_baseline,p_vs_default
 ///       sweep.md                        the same as tables
 ///       figures/sweep_<key>.png         each test's metric against the value
 #include <iosfwd>
@@ -51,6 +51,7 @@ struct SweepRow {
   double mean = 0, sem = 0;
   int64_t n = 0;
   double p_vs_baseline = 1;  ///< paired over repetitions; 1 without a baseline
+  double p_vs_default = 1;   ///< paired against the point at the task's default value; 1 at it or without it
 };
 
 /// Runs what is missing (each point a reproduction into out_dir/KEY=VALUE),
