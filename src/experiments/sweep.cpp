@@ -103,6 +103,9 @@ std::string sweep_markdown(const tasks::Task& task, const SweepOptions& o, const
                     o.baseline.empty() ? "nothing" : algorithms::find_algorithm(o.baseline).label);
   std::set<int> tests;
   for (const auto& r : rows) tests.insert(r.test_case);
+  // Without the default among the values there is nothing to compare with.
+  const bool swept_default = std::any_of(o.parameter.values.begin(), o.parameter.values.end(),
+                                         [&](const std::string& v) { return same_value(as_json(v), fallback); });
   for (int t : tests) {
     md += fmt::format("\n## Test {}: {} ({}, {} is better)\n\n| {} | {} | mean +- SEM | n | p vs baseline | "
                       "p vs default |\n|---|---|---|---|---|---|\n",
@@ -112,7 +115,7 @@ std::string sweep_markdown(const tasks::Task& task, const SweepOptions& o, const
       if (r.test_case == t)
         md += fmt::format("| {} | {} | {:.3f} +- {:.3f} | {} | {} | {} |\n", r.value, r.demos, r.mean, r.sem, r.n,
                           r.value == "baseline" ? std::string("") : fmt::format("{:.3g}", r.p_vs_baseline),
-                          r.value == "baseline" || same_value(as_json(r.value), fallback)
+                          r.value == "baseline" || !swept_default || same_value(as_json(r.value), fallback)
                               ? std::string("")
                               : fmt::format("{:.3g}", r.p_vs_default));
   }
