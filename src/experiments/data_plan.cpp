@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "stablebc/common/atomic_file.h"
-#include "stablebc/common/folder_lock.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/experiments/reproduce.h"
