@@ -176,15 +176,22 @@ namespace {
 const char* const kRunKeys[] = {"task", "algorithm", "loss", "loss_form", "seed", "encoder", "train_rows",
                                 "validation_rows"};
 
-// The overlay as an object of settings; UsageError for keys that name the run.
-nlohmann::json training_object(const std::string& text, const std::string& source) {
+// `text` as a JSON object; InputError naming `source` otherwise (`not_object`
+// says what was expected).
+nlohmann::json json_object(const std::string& text, const std::string& source, const char* not_object) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
   }
-  if (!j.is_object()) throw InputError(source + ": training settings must be a JSON object");
+  if (!j.is_object()) throw InputError(source + ": " + not_object);
+  return j;
+}
+
+// The overlay as an object of settings; UsageError for keys that name the run.
+nlohmann::json training_object(const std::string& text, const std::string& source) {
+  const auto j = json_object(text, source, "training settings must be a JSON object");
   for (const char* key : kRunKeys)
     if (j.contains(key))
       throw UsageError(fmt::format("{}: '{}' names the run; it cannot be set for a whole reproduction", source, key));
@@ -225,13 +232,7 @@ std::string training_settings_from(const std::vector<std::string>& assignments, 
 }
 
 std::string apply_reproduce_settings(ReproduceOptions& o, const std::string& text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
-  }
-  if (!j.is_object()) throw InputError(source + ": expected a JSON object of settings");
+  const auto j = json_object(text, source, "expected a JSON object of settings");
   std::string task;
   for (const auto& [key, value] : j.items()) {
     auto fail = [&](const char* expected) {
