@@ -115,7 +115,11 @@ stablebc_add_library(experiments
     src/experiments/run_record.cpp
     src/experiments/data_plan.cpp
     src/experiments/reproduce.cpp
+    src/experiments/cells.cpp
     src/experiments/summary_report.cpp
+    src/experiments/claims.cpp
+    src/experiments/html_page.cpp
+    src/experiments/paper_report.cpp
     src/experiments/sweep.cpp
     src/experiments/profile.cpp
     src/experiments/code_version.cpp)
@@ -146,6 +150,7 @@ add_executable(stablebc
   eval/eval_command.cpp
   eval/reproduce_command.cpp
   eval/sweep_command.cpp
+  eval/report_command.cpp
 )
 target_link_libraries(stablebc PRIVATE stablebc::experiments fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
 # The command line's private headers (src/cli) are included from the source root.

@@ -30,6 +30,7 @@ add_executable(stablebc_tests
   test_stability_report.cpp
   test_sweep.cpp
   test_profile.cpp
+  test_claims.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen
@@ -39,6 +40,7 @@ target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(stablebc_tests PRIVATE
   STABLEBC_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   STABLEBC_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz"
+  STABLEBC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   STABLEBC_PYTHON="/usr/bin/python3")
 stablebc_project_target(stablebc_tests)
 

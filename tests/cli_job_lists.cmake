@@ -80,3 +80,23 @@ endif()
 expect_failure("is not a run of this grid" ${grid} --out ${WORK}/jobs --only stable_bc/demos7_rep0)
 expect_failure("ALGORITHM/demosD_repR" ${grid} --out ${WORK}/jobs --only stable_bc)
 expect_failure("needs --only" ${grid} --out ${WORK}/jobs --data-only)
+
+# The report over the gathered folder: both files, twice the same, the figure embedded.
+foreach(pass 1 2)
+  execute_process(COMMAND ${STABLEBC} report --from ${WORK}/local RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "claims: ")
+    message(FATAL_ERROR "report --from failed: ${out}${err}")
+  endif()
+  file(READ ${WORK}/local/report.md md${pass})
+  file(READ ${WORK}/local/report.html html${pass})
+endforeach()
+if(NOT md1 STREQUAL md2 OR NOT html1 STREQUAL html2)
+  message(FATAL_ERROR "two reports of the same records differ")
+endif()
+if(NOT md1 MATCHES "\\| intersection \\| Stable-BC has a lower total cost than BC" OR
+   NOT html1 MATCHES "data:image/png;base64,iVBORw0KGgo")
+  message(FATAL_ERROR "the report lacks the claims table or the embedded figure")
+endif()
+expect_failure("no such folder" report --from ${WORK}/nowhere)
+expect_failure("no results here" report --from ${WORK}/rerun/runs)

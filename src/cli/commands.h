@@ -16,5 +16,6 @@ void add_collect_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace stablebc::cli

@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   stablebc::cli::add_eval_command(app);
   stablebc::cli::add_reproduce_command(app);
   stablebc::cli::add_sweep_command(app);
+  stablebc::cli::add_report_command(app);
   stablebc::cli::add_import_command(app);
   stablebc::cli::add_demo_command(app);
   // CLI11 reports a mistyped subcommand as a missing one; name it instead.

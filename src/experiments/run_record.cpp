@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <regex>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "stablebc/common/atomic_file.h"
@@ -90,6 +94,28 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
     throw InputError(path + ": run record is for " + r.key.id() + ", expected " + expected.id());
   if (r.tests.empty()) throw InputError(path + ": corrupt run record (no test results)");
   return r;
+}
+
+std::vector<RunRecord> load_records(const std::string& folder, const std::string& task) {
+  namespace fs = std::filesystem;
+  std::vector<RunRecord> records;
+  const fs::path runs = fs::path(folder) / "runs";
+  if (!fs::is_directory(runs)) return records;
+  static const std::regex name(R"(demos([0-9]{1,9})_rep([0-9]{1,9})\.json)");
+  for (const auto& alg : fs::directory_iterator(runs)) {
+    if (!alg.is_directory()) continue;
+    for (const auto& file : fs::directory_iterator(alg.path())) {
+      std::smatch m;
+      const std::string filename = file.path().filename().string();
+      if (!file.is_regular_file() || !std::regex_match(filename, m, name)) continue;
+      const RunKey key{alg.path().filename().string(), std::stoll(m[1]), std::stoll(m[2])};
+      records.push_back(load_record(file.path().string(), task, key));
+    }
+  }
+  std::sort(records.begin(), records.end(), [](const RunRecord& a, const RunRecord& b) {
+    return std::tie(a.key.algorithm, a.key.demos, a.key.rep) < std::tie(b.key.algorithm, b.key.demos, b.key.rep);
+  });
+  return records;
 }
 
 }  // namespace stablebc::experiments

@@ -13,28 +13,13 @@
 
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/cells.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/stats/summary.h"
 
 namespace stablebc::experiments {
 namespace {
-
-// (algorithm, demos, test) -> rep -> run mean
-using Table = std::map<std::tuple<std::string, int64_t, int>, std::map<int64_t, double>>;
-
-Table by_cell(const std::vector<RunRecord>& records) {
-  Table t;
-  for (const auto& r : records)
-    for (const auto& [test, m] : r.tests) t[{r.key.algorithm, r.key.demos, test}][r.key.rep] = m.mean;
-  return t;
-}
-
-std::vector<double> values(const std::map<int64_t, double>& by_rep) {
-  std::vector<double> v;
-  for (const auto& [rep, x] : by_rep) v.push_back(x);
-  return v;
-}
 
 // Algorithms in the order the task lists them, then any others.
 std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::vector<SummaryRow>& rows) {
@@ -49,35 +34,12 @@ std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::
 // the repeated unit) of one pair of algorithms, over the amounts that use one
 // subject each, for each test, on the repetitions complete in every cell.
 std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& algs,
-                           const std::set<int>& tests, const std::vector<int64_t>& amounts, const Table& cells) {
+                           const std::set<int>& tests, const std::vector<int64_t>& amounts, const Cells& cells) {
   std::string rows;
   for (int t : tests) {
-    std::set<int64_t> reps;
-    bool first = true;
-    for (const auto& a : algs)
-      for (int64_t d : amounts) {
-        std::set<int64_t> here;
-        const auto it = cells.find({a, d, t});
-        if (it != cells.end())
-          for (const auto& [rep, v] : it->second) here.insert(rep);
-        if (first) reps = here, first = false;
-        std::set<int64_t> both;
-        for (int64_t r : reps)
-          if (here.count(r)) both.insert(r);
-        reps = both;
-      }
-    if (reps.size() < 2) continue;
-    std::vector<std::vector<std::vector<double>>> y;
-    for (int64_t r : reps) {
-      std::vector<std::vector<double>> subject;
-      for (const auto& a : algs) {
-        std::vector<double> row;
-        for (int64_t d : amounts) row.push_back(cells.at({a, d, t}).at(r));
-        subject.push_back(row);
-      }
-      y.push_back(subject);
-    }
-    const auto r = stats::rm_anova_two_way(y);
+    const auto anova = anova_over_amounts(cells, algs, amounts, t);
+    if (!anova) continue;
+    const auto& r = anova->result;
     auto line = [&](const char* effect, const stats::FTest& f) {
       if (f.df <= 0) return;
       rows += fmt::format("| {} ({}) | {} | F({:.0f}, {:.0f}) = {:.2f} | {:.3g} | {} |\n", t, task.test_metric(t),
@@ -98,7 +60,7 @@ std::string anova_markdown(const tasks::Task& task, const std::vector<std::strin
 // One ANOVA per algorithm against the first algorithm it is compared with
 // (the paper's two-level algorithm factor), for tasks whose repetitions are subjects.
 std::string anovas_markdown(const tasks::Task& task, const std::vector<std::string>& present,
-                            const std::set<int>& tests, const std::set<int64_t>& demos, const Table& cells) {
+                            const std::set<int>& tests, const std::set<int64_t>& demos, const Cells& cells) {
   const auto* subjects = task.subject_recordings();
   if (!subjects) return "";
   std::vector<int64_t> amounts;
@@ -114,12 +76,18 @@ std::string anovas_markdown(const tasks::Task& task, const std::vector<std::stri
   return s;
 }
 
-// The published curves, method -> test -> "demos value" lines, from a CSV
-// method,test_case,demos,cost ('#' comments); InputError naming the file and
-// line of a field that is not a number.
+// The published curves, method -> test -> "demos value" lines.
 std::map<std::string, std::map<int, std::string>> read_paper_curves(const std::string& path) {
   std::map<std::string, std::map<int, std::string>> paper;
   if (path.empty()) return paper;
+  for (const auto& p : read_paper_curve(path)) paper[p.method][p.test_case] += fmt::format("{} {}\n", p.demos, p.value);
+  return paper;
+}
+
+}  // namespace
+
+std::vector<PaperPoint> read_paper_curve(const std::string& path) {
+  std::vector<PaperPoint> points;
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the paper curve");
   std::string line;
@@ -137,17 +105,16 @@ std::map<std::string, std::map<int, std::string>> read_paper_curves(const std::s
       if (field.empty() || *end != '\0' || !std::isfinite(v[k]))
         throw_input_error(path, number, 0, "'" + field + "' is not a number");
     }
-    paper[name][static_cast<int>(v[0])] += fmt::format("{} {}\n", v[1], v[2]);
+    points.push_back({name, static_cast<int>(v[0]), v[1], v[2]});
   }
-  return paper;
+  return points;
 }
-
-}  // namespace
 
 std::vector<SummaryRow> summarize(const std::vector<RunRecord>& records) {
   std::vector<SummaryRow> rows;
   for (const auto& [cell, by_rep] : by_cell(records)) {
-    const auto v = values(by_rep);
+    std::vector<double> v;
+    for (const auto& [rep, x] : by_rep) v.push_back(x);
     rows.push_back({std::get<0>(cell), std::get<1>(cell), std::get<2>(cell), stats::mean(v),
                     stats::sem(v), static_cast<int64_t>(v.size())});
   }
@@ -203,13 +170,9 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
       if (std::find(algs.begin(), algs.end(), baseline) == algs.end()) continue;
       for (int64_t d : demos)
         for (int t : tests) {
-          const auto ia = cells.find({alg, d, t}), ib = cells.find({baseline, d, t});
-          if (ia == cells.end() || ib == cells.end()) continue;
-          std::vector<double> va, vb;
-          for (const auto& [rep, x] : ia->second)
-            if (ib->second.count(rep)) va.push_back(x), vb.push_back(ib->second.at(rep));
-          if (va.size() < 2) continue;
-          const auto r = stats::paired_t_test(va, vb);
+          const auto c = compare_paired(cells, alg, baseline, d, t);
+          if (!c) continue;
+          const auto& r = c->test;
           const bool first_better = task.test_lower_is_better(t) ? r.mean_diff < 0 : r.mean_diff > 0;
           tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {} | {:.2f} | {:.0f} | {:.3g} | {} |\n", alg,
                             baseline, d, t, r.mean_diff, r.mean_diff == 0 ? "-" : first_better ? alg : baseline,

@@ -27,6 +27,16 @@ std::string summary_csv(const std::vector<SummaryRow>& rows);
 std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                              const std::vector<RunRecord>& records);
 
+/// One point of a published curve.
+struct PaperPoint {
+  std::string method;
+  int test_case = 0;
+  double demos = 0, value = 0;
+};
+/// A CSV method,test_case,demos,cost ('#' comments, a header line allowed);
+/// InputError naming the file and line of a field that is not a number.
+std::vector<PaperPoint> read_paper_curve(const std::string& path);
+
 /// Draws the figure; `paper_curve` (may be empty) is a CSV method,test_case,demos,cost
 /// whose stable_bc rows are drawn as a dashed reference line.
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,

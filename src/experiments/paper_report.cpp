@@ -1,0 +1,252 @@
+#include "stablebc/experiments/paper_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <set>
+#include <sstream>
+
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/duration.h"
+#include "stablebc/common/error.h"
+#include "stablebc/experiments/cells.h"
+#include "stablebc/experiments/claims.h"
+#include "stablebc/experiments/html_page.h"
+#include "stablebc/experiments/profile.h"
+#include "stablebc/experiments/run_record.h"
+#include "stablebc/experiments/summary_report.h"
+#include "stablebc/stats/summary.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+namespace {
+
+struct TaskResults {
+  std::string folder;  // the task's results folder
+  std::unique_ptr<tasks::Task> task;
+  nlohmann::json settings;  // its experiment.json
+  std::vector<RunRecord> records;
+};
+
+TaskResults read_task_folder(const std::string& folder) {
+  const std::string marker = folder + "/experiment.json";
+  std::ifstream in(marker);
+  if (!in) throw InputError(marker + ": cannot open");
+  TaskResults r;
+  r.folder = folder;
+  try {
+    r.settings = nlohmann::json::parse(in);
+    r.task = tasks::make_task(r.settings.at("task").get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(marker + ": not a results folder's marker (" + std::string(e.what()) + ")");
+  } catch (const UsageError& e) {
+    throw InputError(marker + ": " + e.what());
+  }
+  r.records = load_records(folder, r.task->name());
+  return r;
+}
+
+// DIR itself if it is one task's folder, else its task folders in the
+// paper's order of tasks, then any others by name.
+std::vector<TaskResults> read_results(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir + ": no such folder (report --from takes a results folder)");
+  std::vector<TaskResults> out;
+  if (fs::exists(dir + "/experiment.json")) {
+    out.push_back(read_task_folder(dir));
+    return out;
+  }
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory() && fs::exists(e.path() / "experiment.json")) names.push_back(e.path().filename().string());
+  std::vector<std::string> order;
+  for (const auto& g : find_profile("paper").grids) order.push_back(g.task);
+  auto rank = [&](const std::string& n) {
+    return std::make_pair(std::find(order.begin(), order.end(), n) - order.begin(), n);
+  };
+  std::sort(names.begin(), names.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+  for (const auto& n : names) out.push_back(read_task_folder(dir + "/" + n));
+  if (out.empty())
+    throw InputError(dir + ": no results here (expected " + dir +
+                     "/<task>/experiment.json; make them with `stablebc reproduce --all` or `reproduce --task`)");
+  return out;
+}
+
+double run_seconds(const RunRecord& r) { return r.collect_seconds + r.train_seconds + r.eval_seconds; }
+
+std::string code_versions(const std::vector<RunRecord>& records) {
+  std::map<std::string, size_t> count;
+  for (const auto& r : records) ++count[r.code.empty() ? "(not recorded)" : r.code];
+  std::string s;
+  for (const auto& [code, n] : count) s += fmt::format("{}`{}` ({} runs)", s.empty() ? "" : ", ", code, n);
+  return s.empty() ? "-" : s;
+}
+
+// "quick 66/66, paper 66/660": how much of each profile's grid of the task has records.
+std::string coverage(const std::string& task, const std::vector<RunRecord>& records) {
+  std::set<std::string> have;
+  for (const auto& r : records) have.insert(r.key.id());
+  std::string s;
+  for (const auto& p : profiles())
+    for (const auto& g : p.grids) {
+      if (g.task != task) continue;
+      size_t planned = 0, done = 0;
+      for (auto d : g.demos)
+        for (int64_t rep = 0; rep < g.reps; ++rep)
+          for (const auto& a : g.algorithms) ++planned, done += have.count(RunKey{a, d, rep}.id());
+      s += fmt::format("{}{} {}/{}", s.empty() ? "" : ", ", p.name, done, planned);
+    }
+  return s.empty() ? "-" : s;
+}
+
+std::string join_amounts(const std::set<int64_t>& v) {
+  std::string s;
+  for (auto d : v) s += (s.empty() ? "" : ", ") + std::to_string(d);
+  return s;
+}
+
+// Headings of an embedded summary two levels down.
+std::string demote_headings(const std::string& markdown) {
+  std::istringstream in(markdown);
+  std::string line, out;
+  while (std::getline(in, line)) out += (line.rfind('#', 0) == 0 ? "##" + line : line) + "\n";
+  return out;
+}
+
+std::string configuration(const TaskResults& t) {
+  const auto& s = t.settings;
+  std::set<int64_t> amounts;
+  std::set<std::string> algs;
+  for (const auto& r : t.records) amounts.insert(r.key.demos), algs.insert(r.key.algorithm);
+  std::string alg_list;
+  for (const auto& a : t.task->algorithms())
+    if (algs.count(a)) alg_list += (alg_list.empty() ? "" : ", ") + algorithms::find_algorithm(a).label;
+  auto get = [&](const char* key) { return s.contains(key) ? s.at(key).dump() : std::string("-"); };
+  std::string md;
+  md += fmt::format("- records: {} ({} in the records: {}; algorithms: {})\n", t.records.size(),
+                    t.task->data_unit(), amounts.empty() ? "-" : join_amounts(amounts), alg_list.empty() ? "-" : alg_list);
+  md += fmt::format("- profiles covered: {}\n", coverage(t.task->name(), t.records));
+  md += fmt::format("- base seed {}, evaluation rollouts per test {}, epochs {} (0: the task's default), training "
+                    "settings over the defaults `{}`{}\n",
+                    get("seed"), get("rollouts"), get("epochs"), s.contains("training") ? s.at("training").dump() : "{}",
+                    t.task->subject_recordings() ? ", rows drawn " + get("subject_draw") : "");
+  md += fmt::format("- code: {}\n", code_versions(t.records));
+  double cpu = 0;
+  for (const auto& r : t.records) cpu += run_seconds(r);
+  md += fmt::format("- CPU time of the recorded runs (collection, training, evaluation; one core each): {}\n",
+                    format_duration(cpu));
+  return md;
+}
+
+// The runs' Stable-BC means against the published curve, point by point.
+std::string against_paper(const TaskResults& t, const std::vector<SummaryRow>& rows, const std::string& curve) {
+  std::string table;
+  for (const auto& p : read_paper_curve(curve)) {
+    const auto it = std::find_if(rows.begin(), rows.end(), [&](const SummaryRow& r) {
+      return r.algorithm == p.method && r.test_case == p.test_case && static_cast<double>(r.demos) == p.demos;
+    });
+    if (it == rows.end()) continue;
+    const double diff = it->mean - p.value;
+    table += fmt::format("| {} | {} | {:g} | {:.2f} | {:.2f} +- {:.2f} | {:+.2f} | {} |\n",
+                         algorithms::find_algorithm(p.method).label, p.test_case, p.demos, p.value, it->mean, it->sem,
+                         diff, it->sem > 0 ? fmt::format("{:+.1f}", diff / it->sem) : "-");
+  }
+  if (table.empty()) return "";
+  return "\n### Against the published curve\n\n"
+         "The paper's values are read off its figure (reading error about +-0.2); a positive difference is a "
+         "higher value here.\n\n"
+         "| algorithm | test | " + t.task->data_unit() + " | paper | here (mean +- SEM) | difference | in SEMs |\n"
+         "|---|---|---|---|---|---|---|\n" + table;
+}
+
+}  // namespace
+
+ReportResult write_report(const ReportOptions& o, std::ostream& log) {
+  const auto results = read_results(o.from);
+  ReportResult out;
+  out.tasks = results.size();
+  const std::string figures = o.from + "/figures";
+  fs::create_directories(figures);
+
+  // The claims of the tasks present, in the paper's order.
+  std::string claims_rows;
+  for (const auto& claim : paper_claims()) {
+    const auto it = std::find_if(results.begin(), results.end(),
+                                 [&](const TaskResults& t) { return t.task->name() == claim.task; });
+    if (it == results.end()) continue;
+    const auto check = check_claim(claim, *it->task, by_cell(it->records));
+    ++out.claims;
+    if (check.verdict.rfind("holds in part", 0) == 0) ++out.partly;
+    else if (check.verdict.rfind("holds", 0) == 0) ++out.holding;
+    else if (check.verdict.rfind("not run", 0) == 0) ++out.not_run;
+    else if (check.verdict.rfind("not shown", 0) == 0) ++out.not_shown;
+    else ++out.failing;
+    claims_rows += fmt::format("| {} | {} | {} | {} | {} |\n", claim.task, claim.statement, claim.paper,
+                               check.measured, check.verdict);
+  }
+
+  std::string sections;
+  double cpu = 0, longest = 0;
+  for (const auto& t : results) {
+    out.records += t.records.size();
+    for (const auto& r : t.records) cpu += run_seconds(r), longest = std::max(longest, run_seconds(r));
+    sections += fmt::format("\n## {}\n\n", t.task->name()) + configuration(t);
+    if (t.records.empty()) {
+      sections += "\nNo finished runs yet.\n";
+      continue;
+    }
+    const auto rows = summarize(t.records);
+    const std::string curve = o.reference_dir.empty() || t.task->info().paper_curve.empty()
+                                  ? std::string()
+                                  : o.reference_dir + "/" + t.task->info().paper_curve;
+    const std::string png = "figures/" + t.task->name() + ".png";
+    plot_summary(*t.task, rows, curve, o.from + "/" + png);
+    sections += fmt::format("\n![{}: mean +- SEM against {}]({})\n\n", t.task->name(), t.task->data_unit(), png);
+    sections += demote_headings(summary_markdown(*t.task, rows, t.records));
+    if (!curve.empty()) sections += against_paper(t, rows, curve);
+    log << fmt::format("[report] {}: {} records\n", t.task->name(), t.records.size());
+  }
+
+  std::string md = "# Stable-BC reproduction: the paper's claims against these runs\n\n";
+  md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here and nothing else; "
+                    "the same records give the same report. Statistics: mean +- SEM over repetitions, two-sided "
+                    "paired t-tests over repetitions (the algorithms of a repetition share data, initial weights and "
+                    "test starts), and for air hockey the paper's repeated-measures ANOVA with the repetitions "
+                    "(players) as subjects; a claim holds where its tests reach p < 0.05 in its direction.\n\n",
+                    out.records, out.tasks);
+  md += "## Claims\n\n";
+  md += fmt::format("- {} claims checked: {} hold, {} hold in part, {} not shown (no test significant either way), "
+                    "{} do not hold, {} not run yet\n",
+                    out.claims, out.holding, out.partly, out.not_shown, out.failing, out.not_run);
+  md += "- \"not shown\" is not \"does not hold\": with few repetitions a true difference can miss p < 0.05; "
+        "\"does not hold\" means the opposite is significant (or, for \"do not differ\", every test differs)\n\n";
+  if (!claims_rows.empty())
+    md += "| task | claim | the paper reports | measured here | verdict |\n|---|---|---|---|---|\n" + claims_rows;
+  md += "\n## Cost\n\n";
+  md += fmt::format("- CPU time of all recorded runs: {} (each run on one core; the longest {})\n",
+                    format_duration(cpu), format_duration(longest));
+  md += "- the same runs through the job lists (`reproduce --emit-jobs`) on a cluster, if every run gets a core as "
+        "soon as one is free (ignoring that a run waits for the data it shares with others):\n\n";
+  md += "| cores | wall time (at least the longest run) |\n|---|---|\n";
+  for (int n : {2, 16, 64, 256})
+    md += fmt::format("| {} | {} |\n", n, format_duration(std::max(cpu / n, longest)));
+  md += sections;
+
+  out.markdown_path = o.from + "/report.md";
+  out.html_path = o.from + "/report.html";
+  write_text_atomically(out.markdown_path, md);
+  write_text_atomically(out.html_path, html_page("Stable-BC reproduction report", md, o.from));
+  log << fmt::format("[report] {} claims: {} hold, {} in part, {} not shown, {} do not hold, {} not run; {} and {}\n",
+                     out.claims, out.holding, out.partly, out.not_shown, out.failing, out.not_run, out.markdown_path,
+                     out.html_path);
+  return out;
+}
+
+}  // namespace stablebc::experiments
