@@ -9,7 +9,7 @@
 #
 # The image is built from the committed tree (git archive HEAD, its commit
 # noted in .source_commit so the records inside name it), so commit first.
-# With docker installed it uses docker; otherwise OCI_BUILD (default
+# With a running Docker engine it uses docker; otherwise OCI_BUILD (default
 # ../shared/tools/oci-build.sh beside the project: buildah, no engine, needs
 # root). STABLEBC=path overrides the binary outside (default build/stablebc,
 # which must be built from the same commit).
@@ -32,7 +32,7 @@ inside="./build/stablebc $grid --out results/inside"
 start=$(date +%s)
 echo "== the image: build (setup, compile, tests), then inside: $inside"
 cd "$work/context"
-if command -v docker >/dev/null; then
+if command -v docker >/dev/null && docker info >/dev/null 2>&1; then
   docker build -f docker/Dockerfile -t stablebc . > "$work/image.log" 2>&1 \
     || { tail -30 "$work/image.log" >&2; echo "check_docker: the image failed to build, see $work/image.log" >&2; exit 1; }
   docker run --rm -v "$work/results:/stablebc/results" stablebc sh -c "$inside" >> "$work/image.log" 2>&1
