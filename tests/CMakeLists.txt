@@ -31,6 +31,7 @@ add_executable(stablebc_tests
   test_sweep.cpp
   test_profile.cpp
   test_claims.cpp
+  test_html_page.cpp
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen

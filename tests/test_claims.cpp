@@ -1,5 +1,5 @@
 // The paper's claims checked on synthetic run records whose answer is known,
-// and the report made from records alone.
+// and the report made from such records alone.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -10,7 +10,6 @@
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/cells.h"
 #include "stablebc/experiments/claims.h"
-#include "stablebc/experiments/html_page.h"
 #include "stablebc/experiments/paper_report.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/stats/rm_anova.h"
@@ -127,6 +126,13 @@ std::vector<RunRecord> air_hockey(std::vector<int64_t> amounts) {
   return v;
 }
 
+TEST(Claims, PValuesJustBelowTheThresholdDoNotPrintAsIt) {
+  EXPECT_EQ(format_p(0.0499), "p = 0.0499");
+  EXPECT_EQ(format_p(0.051), "p = 0.051");
+  EXPECT_EQ(format_p(0.012), "p = 0.012");
+  EXPECT_EQ(format_p(0.00001), "p < 0.0001");
+}
+
 TEST(Claims, TheAnovaClaimsUseThePapersDesign) {
   const auto task = tasks::make_task("air_hockey");
   const auto records = air_hockey({15, 60, 120});
@@ -159,34 +165,6 @@ TEST(Claims, ImprovesComparesTheSmallestAndLargestAmounts) {
     if (r.key.algorithm == "dart" && r.key.demos == 10) r.tests[1].mean = 0.2;
   EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict,
             "holds in part (2 of 3); the opposite is significant in 1 of 3");
-}
-
-TEST(HtmlPage, RendersTablesListsAndEscapes) {
-  TempDir dir;
-  stablebc::testing::write_file(dir.file("a.png"), "foobar");
-  const auto page = html_page("T <1>", "# Title\n\n- one `x<y`\n- two\n\n| a | verdict |\n|---|---|\n| 1 | holds |\n"
-                                       "| 2 | does not hold |\n\nsome **bold** text\n\n![fig](a.png)\n",
-                              dir.path());
-  EXPECT_NE(page.find("<title>T &lt;1&gt;</title>"), std::string::npos);
-  EXPECT_NE(page.find("<h1 id=\"title\">Title</h1>"), std::string::npos);
-  EXPECT_NE(page.find("<li>one <code>x&lt;y</code></li>"), std::string::npos);
-  EXPECT_NE(page.find("<tr><th>a</th><th>verdict</th></tr>"), std::string::npos);
-  EXPECT_NE(page.find("<td class=\"holds\">holds</td>"), std::string::npos);
-  EXPECT_NE(page.find("<td class=\"fails\">does not hold</td>"), std::string::npos);
-  EXPECT_EQ(page.find("---"), std::string::npos);
-  EXPECT_NE(page.find("<p>some <strong>bold</strong> text</p>"), std::string::npos);
-  EXPECT_NE(page.find("src=\"data:image/png;base64,Zm9vYmFy\""), std::string::npos);
-  EXPECT_THROW_WITH(html_page("t", "![x](missing.png)\n", dir.path()), InputError, "missing.png");
-}
-
-TEST(HtmlPage, Base64MatchesTheRfcVectors) {
-  EXPECT_EQ(base64(""), "");
-  EXPECT_EQ(base64("f"), "Zg==");
-  EXPECT_EQ(base64("fo"), "Zm8=");
-  EXPECT_EQ(base64("foo"), "Zm9v");
-  EXPECT_EQ(base64("foob"), "Zm9vYg==");
-  EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
-  EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
 }
 
 void write_folder(const std::string& dir, const std::string& task, const std::vector<RunRecord>& records) {
@@ -251,8 +229,16 @@ TEST(PaperReport, BadFoldersAreNamed) {
   stablebc::testing::write_file(dir.file("x/experiment.json"), "{not json");
   EXPECT_THROW_WITH(write_report({dir.path(), ""}, log), InputError, "x/experiment.json");
   write_folder(dir.file("x"), "intersection", intersection(2, 2, {5}));
+  stablebc::testing::write_file(dir.file("x/runs/bc/demos05_rep0.json"), "{}");
+  EXPECT_THROW_WITH(write_report({dir.path(), ""}, log), InputError, "demos05_rep0.json", "not a run record's name");
+  fs::remove(dir.file("x/runs/bc/demos05_rep0.json"));
   stablebc::testing::write_file(dir.file("x/runs/bc/demos5_rep0.json"), "{}");
   EXPECT_THROW_WITH(write_report({dir.path(), ""}, log), InputError, "demos5_rep0.json");
+  // Two folders of one task would overwrite each other's figure.
+  write_folder(dir.file("y"), "intersection", intersection(2, 2, {5}));
+  fs::remove_all(dir.file("x"));
+  write_folder(dir.file("x"), "intersection", intersection(2, 2, {5}));
+  EXPECT_THROW_WITH(write_report({dir.path(), ""}, log), InputError, "both hold results of task 'intersection'");
 }
 
 }  // namespace

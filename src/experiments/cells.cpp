@@ -49,16 +49,18 @@ std::optional<Anova> anova_over_amounts(const Cells& cells, const std::vector<st
     }
   if (reps.size() < 2) return std::nullopt;
   std::vector<std::vector<std::vector<double>>> y;
+  std::vector<double> means(algorithms.size(), 0.0);
   for (int64_t r : reps) {
     std::vector<std::vector<double>> subject;
-    for (const auto& a : algorithms) {
+    for (size_t i = 0; i < algorithms.size(); ++i) {
       std::vector<double> row;
-      for (int64_t d : amounts) row.push_back(cells.at({a, d, test}).at(r));
+      for (int64_t d : amounts) row.push_back(cells.at({algorithms[i], d, test}).at(r));
+      for (double v : row) means[i] += v / static_cast<double>(reps.size() * amounts.size());
       subject.push_back(row);
     }
     y.push_back(subject);
   }
-  return Anova{stats::rm_anova_two_way(y), reps.size()};
+  return Anova{stats::rm_anova_two_way(y), reps.size(), means};
 }
 
 }  // namespace stablebc::experiments

@@ -41,6 +41,7 @@ std::optional<PairedComparison> compare_paired(const Cells& cells, const std::st
 struct Anova {
   stats::RmAnova2 result;
   size_t subjects = 0;
+  std::vector<double> algorithm_means;  ///< per algorithm, over the subjects and amounts tested
 };
 std::optional<Anova> anova_over_amounts(const Cells& cells, const std::vector<std::string>& algorithms,
                                         const std::vector<int64_t>& amounts, int test);

@@ -78,7 +78,10 @@ const std::vector<Claim>& paper_claims() {
 
 std::string format_p(double p) {
   if (p < 0.0001) return "p < 0.0001";
-  return fmt::format("p = {:.2g}", p);
+  const auto shown = fmt::format("{:.2g}", p);
+  // just below the threshold must not print as the threshold itself
+  if (p < 0.05 && shown == "0.05") return fmt::format("p = {:.4f}", std::floor(p * 1e4) / 1e4);
+  return "p = " + shown;
 }
 
 namespace {
@@ -121,7 +124,7 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
                          [&](int t) { return cells.count({a, d, t}) > 0; });
     });
     if (!all) continue;
-    if (anova && claim.amounts.empty() && task.subject_recordings() &&
+    if (anova && task.subject_recordings() &&
         task.subject_recordings()->subjects_for(d, 0).size() != 1)
       continue;
     present.insert(d);
@@ -165,21 +168,18 @@ void anova_parts(const Claim& claim, const tasks::Task& task, const Cells& cells
     const auto anova = anova_over_amounts(cells, {claim.baseline, claim.algorithm}, amounts, t);
     if (!anova) continue;
     const auto& f = algorithm_effect ? anova->result.a : anova->result.b;
-    std::vector<double> a, b;
-    for (auto d : amounts) {
-      for (double x : cell_values(cells, claim.algorithm, d, t)) a.push_back(x);
-      for (double x : cell_values(cells, claim.baseline, d, t)) b.push_back(x);
-    }
+    // the direction over the same subjects the F test used
+    const double mean_baseline = anova->algorithm_means[0], mean_algorithm = anova->algorithm_means[1];
     ++check.parts;
-    const bool favours = !algorithm_effect || better(task, t, stats::mean(a) - stats::mean(b));
+    const bool favours = !algorithm_effect || better(task, t, mean_algorithm - mean_baseline);
     const bool holds = f.p < 0.05 && favours;
     if (holds) ++check.held;
     if (algorithm_effect && f.p < 0.05 && !favours) ++check.opposite;
     if (favours) ++check.direction;
     std::string line = fmt::format("test {}: F({:.0f}, {:.0f}) = {:.2f}, {} ({} subjects; {} {}); {} {} vs {} {}",
                                    t, f.df, f.error_df, f.f, format_p(f.p), anova->subjects, task.data_unit(),
-                                   amount_list(amounts), label(claim.algorithm), value(stats::mean(a)),
-                                   label(claim.baseline), value(stats::mean(b)));
+                                   amount_list(amounts), label(claim.algorithm), value(mean_algorithm),
+                                   label(claim.baseline), value(mean_baseline));
     lines.push_back(line);
     if (!holds) failing.push_back(line);
   }
@@ -226,22 +226,32 @@ ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells&
     case Claim::Kind::kImproves: improvement_parts(claim, task, cells, amounts, check, lines, failing); break;
   }
   if (check.parts == 0) {
+    check.outcome = Verdict::kNotRun;
     check.verdict = "not run";
-    check.measured = missing.empty() ? "too few repetitions to test" : "no runs at " + amount_list(missing);
+    if (!missing.empty()) check.measured = "no runs at " + amount_list(missing);
+    else if (amounts.empty()) check.measured = "no runs of every algorithm it compares";
+    else if (amounts.size() < 2 && (claim.kind == Claim::Kind::kAmountEffect || claim.kind == Claim::Kind::kImproves))
+      check.measured = "runs at one amount only (" + amount_list(amounts) + ")";
+    else check.measured = "fewer than 2 repetitions shared by the runs it compares";
     return check;
   }
   const bool difference = claim.kind != Claim::Kind::kNoDifference;
-  if (check.held == check.parts)
+  if (check.held == check.parts) {
+    check.outcome = missing.empty() ? Verdict::kHolds : Verdict::kHoldsWhereRun;
     check.verdict = missing.empty() ? "holds" : fmt::format("holds where run ({} not run)", amount_list(missing));
-  else if (check.held > 0)
+  } else if (check.held > 0) {
+    check.outcome = Verdict::kPartly;
     check.verdict = fmt::format("holds in part ({} of {})", check.held, check.parts);
-  else if (difference && check.opposite == 0)
+  } else if (difference && check.opposite == 0) {
+    check.outcome = Verdict::kNotShown;
     check.verdict = claim.kind == Claim::Kind::kAmountEffect
                         ? "not shown (no test reaches p < 0.05)"
                         : fmt::format("not shown (no test reaches p < 0.05; the claimed direction in {} of {})",
                                       check.direction, check.parts);
-  else
+  } else {
+    check.outcome = Verdict::kFails;
     check.verdict = "does not hold";
+  }
   if (check.opposite > 0)
     check.verdict += fmt::format("; the opposite is significant in {} of {}", check.opposite, check.parts);
 

@@ -46,7 +46,17 @@ struct Claim {
 /// Every claim of the paper this project checks, in the paper's order.
 const std::vector<Claim>& paper_claims();
 
+enum class Verdict {
+  kHolds,          ///< every part significant in the claimed direction
+  kHoldsWhereRun,  ///< so, but some amounts the claim names have no runs
+  kPartly,         ///< some parts do
+  kNotShown,       ///< no part significant either way
+  kFails,          ///< the opposite significant (for "do not differ": every part differs)
+  kNotRun,         ///< nothing to test
+};
+
 struct ClaimCheck {
+  Verdict outcome = Verdict::kNotRun;
   /// "holds", "holds in part (k of n)", "not shown (...)" (no part
   /// significant either way), "does not hold" (for a difference: the
   /// opposite is significant), or "not run"; a significant opposite is named.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -61,7 +62,7 @@ std::vector<std::string> table_cells(const std::string& line) {
   return cells;
 }
 
-// Verdict cells are coloured by what they say.
+// The cells of a "verdict" column are coloured by what they say.
 std::string cell_class(const std::string& text) {
   if (text.rfind("holds in part", 0) == 0) return " class=\"partly\"";
   if (text.rfind("holds", 0) == 0) return " class=\"holds\"";
@@ -89,7 +90,7 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-const char* kStyle = R"(body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
+constexpr char kStyle[] = R"(body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
 table{border-collapse:collapse;margin:0.8em 0;font-size:0.9em}
 th,td{border:1px solid #bbb;padding:0.3em 0.6em;text-align:left;vertical-align:top}
 th{background:#eee}
@@ -128,18 +129,23 @@ std::string base64(const std::string& bytes) {
 std::string html_page(const std::string& title, const std::string& markdown, const std::string& base_dir) {
   std::string body, paragraph;
   std::vector<std::string> table;
+  std::map<std::string, int> ids;  // a repeated heading gets "-2", "-3", ...
   bool list = false;
   auto flush = [&] {
     if (!paragraph.empty()) body += "<p>" + inline_html(paragraph) + "</p>\n", paragraph.clear();
     if (list) body += "</ul>\n", list = false;
     if (!table.empty()) {
       body += "<table>\n";
+      const auto header = table_cells(table[0]);
       for (size_t r = 0; r < table.size(); ++r) {
         if (r == 1 && table[r].find("---") != std::string::npos) continue;  // the separator row
         const char* tag = r == 0 ? "th" : "td";
         body += "<tr>";
-        for (const auto& c : table_cells(table[r]))
-          body += fmt::format("<{}{}>{}</{}>", tag, r == 0 ? "" : cell_class(c), inline_html(c), tag);
+        const auto cells = table_cells(table[r]);
+        for (size_t k = 0; k < cells.size(); ++k) {
+          const bool verdict = r > 0 && k < header.size() && header[k] == "verdict";
+          body += fmt::format("<{}{}>{}</{}>", tag, verdict ? cell_class(cells[k]) : "", inline_html(cells[k]), tag);
+        }
         body += "</tr>\n";
       }
       body += "</table>\n";
@@ -151,11 +157,13 @@ std::string html_page(const std::string& title, const std::string& markdown, con
   while (std::getline(in, line)) {
     if (line.empty()) {
       flush();
-    } else if (line[0] == '#') {
+    } else if (line[0] == '#' && line.find_first_not_of("# ") != std::string::npos) {
       flush();
       const auto level = std::min<size_t>(line.find_first_not_of('#'), 6);
       const auto text = line.substr(line.find_first_not_of("# "));
-      body += fmt::format("<h{} id=\"{}\">{}</h{}>\n", level, anchor(text), inline_html(text), level);
+      auto id = anchor(text);
+      if (const int seen = ++ids[id]; seen > 1) id += "-" + std::to_string(seen);
+      body += fmt::format("<h{} id=\"{}\">{}</h{}>\n", level, id, inline_html(text), level);
     } else if (line[0] == '|') {
       if (table.empty()) flush();
       table.push_back(line);

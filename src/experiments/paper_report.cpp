@@ -72,7 +72,13 @@ std::vector<TaskResults> read_results(const std::string& dir) {
     return std::make_pair(std::find(order.begin(), order.end(), n) - order.begin(), n);
   };
   std::sort(names.begin(), names.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-  for (const auto& n : names) out.push_back(read_task_folder(dir + "/" + n));
+  for (const auto& n : names) {
+    out.push_back(read_task_folder(dir + "/" + n));
+    for (size_t i = 0; i + 1 < out.size(); ++i)
+      if (out[i].task->name() == out.back().task->name())
+        throw InputError(fmt::format("{} and {} both hold results of task '{}'; report on one of them at a time",
+                                     out[i].folder, out.back().folder, out.back().task->name()));
+  }
   if (out.empty())
     throw InputError(dir + ": no results here (expected " + dir +
                      "/<task>/experiment.json; make them with `stablebc reproduce --all` or `reproduce --task`)");
@@ -183,11 +189,14 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
     if (it == results.end()) continue;
     const auto check = check_claim(claim, *it->task, by_cell(it->records));
     ++out.claims;
-    if (check.verdict.rfind("holds in part", 0) == 0) ++out.partly;
-    else if (check.verdict.rfind("holds", 0) == 0) ++out.holding;
-    else if (check.verdict.rfind("not run", 0) == 0) ++out.not_run;
-    else if (check.verdict.rfind("not shown", 0) == 0) ++out.not_shown;
-    else ++out.failing;
+    switch (check.outcome) {
+      case Verdict::kHolds: ++out.holding; break;
+      case Verdict::kHoldsWhereRun: ++out.holding_where_run; break;
+      case Verdict::kPartly: ++out.partly; break;
+      case Verdict::kNotShown: ++out.not_shown; break;
+      case Verdict::kFails: ++out.failing; break;
+      case Verdict::kNotRun: ++out.not_run; break;
+    }
     claims_rows += fmt::format("| {} | {} | {} | {} | {} |\n", claim.task, claim.statement, claim.paper,
                                check.measured, check.verdict);
   }
@@ -222,9 +231,10 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
                     "(players) as subjects; a claim holds where its tests reach p < 0.05 in its direction.\n\n",
                     out.records, out.tasks);
   md += "## Claims\n\n";
-  md += fmt::format("- {} claims checked: {} hold, {} hold in part, {} not shown (no test significant either way), "
-                    "{} do not hold, {} not run yet\n",
-                    out.claims, out.holding, out.partly, out.not_shown, out.failing, out.not_run);
+  md += fmt::format("- {} claims checked: {} hold, {} hold where run (some of their amounts not run), {} hold in "
+                    "part, {} not shown (no test significant either way), {} do not hold, {} not run yet\n",
+                    out.claims, out.holding, out.holding_where_run, out.partly, out.not_shown, out.failing,
+                    out.not_run);
   md += "- \"not shown\" is not \"does not hold\": with few repetitions a true difference can miss p < 0.05; "
         "\"does not hold\" means the opposite is significant (or, for \"do not differ\", every test differs)\n\n";
   if (!claims_rows.empty())
@@ -243,9 +253,10 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   out.html_path = o.from + "/report.html";
   write_text_atomically(out.markdown_path, md);
   write_text_atomically(out.html_path, html_page("Stable-BC reproduction report", md, o.from));
-  log << fmt::format("[report] {} claims: {} hold, {} in part, {} not shown, {} do not hold, {} not run; {} and {}\n",
-                     out.claims, out.holding, out.partly, out.not_shown, out.failing, out.not_run, out.markdown_path,
-                     out.html_path);
+  log << fmt::format("[report] {} claims: {} hold, {} hold where run, {} in part, {} not shown, {} do not hold, {} "
+                     "not run; {} and {}\n",
+                     out.claims, out.holding, out.holding_where_run, out.partly, out.not_shown, out.failing,
+                     out.not_run, out.markdown_path, out.html_path);
   return out;
 }
 

@@ -22,7 +22,7 @@ struct ReportOptions {
 struct ReportResult {
   std::string markdown_path, html_path;
   size_t tasks = 0, records = 0;
-  size_t claims = 0, holding = 0, partly = 0, not_shown = 0, failing = 0, not_run = 0;
+  size_t claims = 0, holding = 0, holding_where_run = 0, partly = 0, not_shown = 0, failing = 0, not_run = 0;
 };
 
 /// InputError naming the folder when it holds no results, or the file of a

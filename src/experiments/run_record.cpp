@@ -101,13 +101,18 @@ std::vector<RunRecord> load_records(const std::string& folder, const std::string
   std::vector<RunRecord> records;
   const fs::path runs = fs::path(folder) / "runs";
   if (!fs::is_directory(runs)) return records;
-  static const std::regex name(R"(demos([0-9]{1,9})_rep([0-9]{1,9})\.json)");
+  // The runner's own names only: a look-alike (a leading zero, too many
+  // digits) is refused rather than read as another name of the same run.
+  static const std::regex name(R"(demos([0-9]+)_rep([0-9]+)\.json)");
+  static const std::regex canonical(R"(demos(0|[1-9][0-9]{0,8})_rep(0|[1-9][0-9]{0,8})\.json)");
   for (const auto& alg : fs::directory_iterator(runs)) {
     if (!alg.is_directory()) continue;
     for (const auto& file : fs::directory_iterator(alg.path())) {
       std::smatch m;
       const std::string filename = file.path().filename().string();
       if (!file.is_regular_file() || !std::regex_match(filename, m, name)) continue;
+      if (!std::regex_match(filename, canonical))
+        throw InputError(file.path().string() + ": not a run record's name (demos<D>_rep<R>.json, no leading zeros)");
       const RunKey key{alg.path().filename().string(), std::stoll(m[1]), std::stoll(m[2])};
       records.push_back(load_record(file.path().string(), task, key));
     }
