@@ -77,6 +77,9 @@ TEST(Profile, PlansFirstAndAnInterruptedProfileResumesToTheSameRecords) {
   std::ostringstream log;
   reproduce_all(tiny, o, log);
   EXPECT_NE(log.str().find("[all] 8/8 runs of profile tiny"), std::string::npos) << log.str();
+  // The claims report over the whole folder comes last.
+  EXPECT_TRUE(fs::exists(dir.file("whole/report.html")));
+  EXPECT_NE(log.str().find("[report] 4 claims: "), std::string::npos) << log.str();
 
   // Stopped after three runs (as by a kill: the records written so far stay), then run again.
   auto cut = o;

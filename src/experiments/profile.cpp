@@ -12,6 +12,7 @@
 
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/paper_report.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/tasks/task.h"
 
@@ -142,6 +143,7 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
   }
   log << fmt::format("[all] profile {} finished: {} runs in {}; the summaries are in {}/<task>/summary.md\n",
                      profile.name, total, format_duration(seconds_since(start)), o.out_dir);
+  write_report({o.out_dir, o.reference_dir}, log);
 }
 
 }  // namespace stablebc::experiments

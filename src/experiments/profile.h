@@ -51,7 +51,8 @@ struct AllOptions {
 
 /// Prints the plan (runs per task, already finished, estimated time), then
 /// runs every task's grid, one progress line per finished run with the ETA
-/// over the whole profile.
+/// over the whole profile, and at the end writes the claims report over the
+/// whole folder (experiments/paper_report.h).
 void reproduce_all(const Profile& profile, const AllOptions& options, std::ostream& log);
 
 }  // namespace stablebc::experiments
