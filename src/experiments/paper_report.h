@@ -1,12 +1,12 @@
 #pragma once
 /// \file
 /// The paper as a whole, from run records alone: `stablebc report --from DIR`
-/// reads every task folder of DIR (DIR/<task>/experiment.json and its
+/// reads every task folder of DIR (`DIR/<task>/experiment.json` and its
 /// records; or DIR itself if it is one task's folder) and writes
 /// DIR/report.md and DIR/report.html (one self-contained page) with the
 /// claims table (experiments/claims.h), per task the configuration, coverage
 /// of each profile, code versions, CPU time, the summary table with its tests,
-/// the figure (DIR/figures/<task>.png) and, where the paper published a
+/// the figure (`DIR/figures/<task>.png`) and, where the paper published a
 /// curve, how far the runs are from it. The same records give the same files.
 #include <cstddef>
 #include <iosfwd>

@@ -43,7 +43,7 @@ void save_record(const RunRecord& record, const std::string& path);
 /// record of another task or run than `expected` says.
 RunRecord load_record(const std::string& path, const std::string& task, const RunKey& expected);
 
-/// Every record of a results folder (runs/<alg>/demos<D>_rep<R>.json), of
+/// Every record of a results folder (`runs/<alg>/demos<D>_rep<R>.json`), of
 /// any grid, sorted by algorithm, amount and repetition; other files are
 /// ignored. InputError as load_record for a bad one.
 std::vector<RunRecord> load_records(const std::string& results_folder, const std::string& task);
