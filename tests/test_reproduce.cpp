@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
@@ -125,6 +126,20 @@ TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {
                                 "{\"task\": \"intersection\", \"seed\": 0, \"epochs\": 3, \"rollouts\": 3}");
   stablebc::testing::write_file(out + "/runs/bc/demos2_rep1.json", "{\"task\": \"intersection\", \"alg");
   EXPECT_THROW_WITH(reproduce(task, tiny(out), log), InputError, "demos2_rep1.json", "corrupt run record");
+}
+
+TEST(Reproduce, RecordsKeepPathsInsideTheResultsFolderRelative) {
+  const auto config = nlohmann::json::parse(record_config(
+      R"({"encoder": "/tmp/x/visual/data/demos5_rep0_prepared/autoencoder.pt", "task": "visual", "other": "/elsewhere/a",
+          "epochs": 3})",
+      "/tmp/x/visual"));
+  EXPECT_EQ(config.at("encoder"), "data/demos5_rep0_prepared/autoencoder.pt");
+  EXPECT_EQ(config.at("other"), "/elsewhere/a");
+  EXPECT_EQ(config.at("task"), "visual");
+  EXPECT_EQ(config.at("epochs"), 3);
+  // A folder whose name is a prefix of another's is not inside it.
+  EXPECT_EQ(nlohmann::json::parse(record_config(R"({"encoder": "/tmp/x/visual2/a.pt"})", "/tmp/x/visual")).at("encoder"),
+            "/tmp/x/visual2/a.pt");
 }
 
 TEST(RunRecord, RoundTripAndMismatch) {

@@ -119,6 +119,19 @@ PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, cons
   return p;
 }
 
+}  // namespace
+
+std::string record_config(const std::string& config_json, const std::string& out_dir) {
+  auto config = nlohmann::json::parse(config_json);
+  const std::string prefix = out_dir + "/";
+  for (auto& [key, value] : config.items())
+    if (value.is_string() && value.get<std::string>().rfind(prefix, 0) == 0)
+      value = value.get<std::string>().substr(prefix.size());
+  return config.dump();
+}
+
+namespace {
+
 RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
                   DataStore& store) {
   RunRecord r;
@@ -139,7 +152,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   r.train_seconds = seconds_since(train_start);
   r.train_rows = data.size();
   r.final_loss = trained.history.back().total;
-  r.config_json = trained.config_json;
+  r.config_json = record_config(trained.config_json, o.out_dir);
 
   const auto eval_start = Clock::now();
   models::ExportedPolicy policy(trained.policy_path);

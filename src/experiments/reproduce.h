@@ -84,6 +84,11 @@ std::string reproduce_settings_json(const std::string& task, const ReproduceOpti
 std::string apply_reproduce_settings(ReproduceOptions& options, const std::string& json_text,
                                      const std::string& source);
 
+/// A run's training configuration as its record keeps it: paths inside the
+/// results folder (the visual task's encoder) relative to it, so that a record
+/// does not depend on where the folder was (a job list's rerun, an image).
+std::string record_config(const std::string& config_json, const std::string& out_dir);
+
 /// Seeds of one run. Algorithms share data, initial weights and test starts
 /// within a repetition, so their differences are paired.
 uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep);
