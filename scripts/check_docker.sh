@@ -40,7 +40,12 @@ touch "$work/.check_docker"
 git -C "$here" archive -o "$work/source.tar" HEAD
 tar -x -f "$work/source.tar" -C "$work/context"
 echo "$commit" > "$work/context/.source_commit"
-inside="./build/stablebc $grid --out results/inside"
+# OpenBLAS picks its kernels by CPU unless OPENBLAS_CORETYPE says otherwise,
+# and other kernels sum in another order: the run inside gets the settings
+# the run outside has, or the two differ in the last bits (found so here,
+# where the machine sets OPENBLAS_CORETYPE=Haswell on an AVX-512 CPU).
+blas_env=$(env | grep -E '^(OPENBLAS_CORETYPE|OPENBLAS_L2_SIZE|OPENBLAS_NUM_THREADS|OMP_NUM_THREADS)=' | tr '\n' ' ')
+inside="env $blas_env./build/stablebc $grid --out results/inside"
 
 start=$(date +%s)
 echo "== the image: build (setup, compile, tests), then inside: $inside"
