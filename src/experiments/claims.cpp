@@ -102,12 +102,6 @@ bool better(const tasks::Task& task, int test, double difference) {
   return task.test_lower_is_better(test) ? difference < 0 : difference > 0;
 }
 
-std::string amount_list(const std::vector<int64_t>& amounts) {
-  std::string s;
-  for (auto d : amounts) s += (s.empty() ? "" : ", ") + std::to_string(d);
-  return s;
-}
-
 // The amounts a claim is checked at: those it names that have runs of all
 // its algorithms (every such amount if it names none), and those missing.
 std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& claim, const tasks::Task& task,
@@ -178,7 +172,7 @@ void anova_parts(const Claim& claim, const tasks::Task& task, const Cells& cells
     if (favours) ++check.direction;
     std::string line = fmt::format("test {}: F({:.0f}, {:.0f}) = {:.2f}, {} ({} subjects; {} {}); {} {} vs {} {}",
                                    t, f.df, f.error_df, f.f, format_p(f.p), anova->subjects, task.data_unit(),
-                                   amount_list(amounts), label(claim.algorithm), value(mean_algorithm),
+                                   fmt::join(amounts, ", "), label(claim.algorithm), value(mean_algorithm),
                                    label(claim.baseline), value(mean_baseline));
     lines.push_back(line);
     if (!holds) failing.push_back(line);
@@ -228,17 +222,17 @@ ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells&
   if (check.parts == 0) {
     check.outcome = Verdict::kNotRun;
     check.verdict = "not run";
-    if (!missing.empty()) check.measured = "no runs at " + amount_list(missing);
+    if (!missing.empty()) check.measured = fmt::format("no runs at {}", fmt::join(missing, ", "));
     else if (amounts.empty()) check.measured = "no runs of every algorithm it compares";
     else if (amounts.size() < 2 && (claim.kind == Claim::Kind::kAmountEffect || claim.kind == Claim::Kind::kImproves))
-      check.measured = "runs at one amount only (" + amount_list(amounts) + ")";
+      check.measured = fmt::format("runs at one amount only ({})", fmt::join(amounts, ", "));
     else check.measured = "fewer than 2 repetitions shared by the runs it compares";
     return check;
   }
   const bool difference = claim.kind != Claim::Kind::kNoDifference;
   if (check.held == check.parts) {
     check.outcome = missing.empty() ? Verdict::kHolds : Verdict::kHoldsWhereRun;
-    check.verdict = missing.empty() ? "holds" : fmt::format("holds where run ({} not run)", amount_list(missing));
+    check.verdict = missing.empty() ? "holds" : fmt::format("holds where run ({} not run)", fmt::join(missing, ", "));
   } else if (check.held > 0) {
     check.outcome = Verdict::kPartly;
     check.verdict = fmt::format("holds in part ({} of {})", check.held, check.parts);
@@ -263,7 +257,7 @@ ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells&
         (failing.empty() ? "" : "; not holding: ");
   for (size_t i = 0; i < shown.size() && i < 4; ++i) m += (i ? "; " : "") + shown[i];
   if (lines.size() > 3 && failing.size() > 4) m += fmt::format("; and {} more", failing.size() - 4);
-  if (!missing.empty()) m += "; not run: " + amount_list(missing);
+  if (!missing.empty()) m += fmt::format("; not run: {}", fmt::join(missing, ", "));
   check.measured = m;
   return check;
 }

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <vector>
 
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 
 namespace stablebc::experiments {
@@ -80,14 +80,6 @@ std::string anchor(const std::string& text) {
   }
   while (!a.empty() && a.back() == '-') a.pop_back();
   return a;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the image the report shows");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 constexpr char kStyle[] = R"(body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
@@ -175,7 +167,7 @@ std::string html_page(const std::string& title, const std::string& markdown, con
       const auto mid = line.find("](");
       const auto alt = line.substr(2, mid - 2), path = line.substr(mid + 2, line.size() - mid - 3);
       body += fmt::format("<p><img alt=\"{}\" src=\"data:image/png;base64,{}\"></p>\n", escape(alt),
-                          base64(read_file(base_dir + "/" + path)));
+                          base64(read_text_file(base_dir + "/" + path)));
     } else {
       if (list || !table.empty()) flush();
       paragraph += (paragraph.empty() ? "" : " ") + line;

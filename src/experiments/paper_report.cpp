@@ -112,12 +112,6 @@ std::string coverage(const std::string& task, const std::vector<RunRecord>& reco
   return s.empty() ? "-" : s;
 }
 
-std::string join_amounts(const std::set<int64_t>& v) {
-  std::string s;
-  for (auto d : v) s += (s.empty() ? "" : ", ") + std::to_string(d);
-  return s;
-}
-
 // Headings of an embedded summary two levels down.
 std::string demote_headings(const std::string& markdown) {
   std::istringstream in(markdown);
@@ -137,7 +131,7 @@ std::string configuration(const TaskResults& t) {
   auto get = [&](const char* key) { return s.contains(key) ? s.at(key).dump() : std::string("-"); };
   std::string md;
   md += fmt::format("- records: {} ({} in the records: {}; algorithms: {})\n", t.records.size(),
-                    t.task->data_unit(), amounts.empty() ? "-" : join_amounts(amounts), alg_list.empty() ? "-" : alg_list);
+                    t.task->data_unit(), amounts.empty() ? "-" : fmt::format("{}", fmt::join(amounts, ", ")), alg_list.empty() ? "-" : alg_list);
   md += fmt::format("- profiles covered: {}\n", coverage(t.task->name(), t.records));
   md += fmt::format("- base seed {}, evaluation rollouts per test {}, epochs {} (0: the task's default), training "
                     "settings over the defaults `{}`{}\n",
