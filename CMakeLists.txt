@@ -43,12 +43,16 @@ stablebc_add_library(core
     models/finite_weights.cpp
     models/torchscript_export.cpp
     models/autoencoder.cpp
+    src/training/fused_adam.cpp
     src/training/trainer.cpp
     src/training/checkpoint.cpp
     src/training/demo_data.cpp
     src/training/stability_report.cpp
     src/training/train_run.cpp
     src/training/autoencoder_training.cpp)
+# std::sqrt without errno lets the fused Adam loop vectorise (it never sees a
+# negative argument: the second moment is a sum of squares).
+set_source_files_properties(src/training/fused_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_link_libraries(stablebc_core
   PUBLIC ${TORCH_LIBRARIES}
   PRIVATE fmt::fmt ZLIB::ZLIB $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>

@@ -10,6 +10,7 @@ add_executable(stablebc_tests
   test_stable_bc_loss.cpp
   test_golden_loss.cpp
   test_trainer.cpp
+  test_fused_adam.cpp
   test_torchscript_export.cpp
   test_intersection.cpp
   test_ccil.cpp

@@ -11,6 +11,7 @@
 #include "stablebc/dynamics/quadrotor.h"
 #include "stablebc/experts/mppi.h"
 #include "stablebc/loss/stable_bc_loss.h"
+#include "stablebc/training/fused_adam.h"
 
 namespace {
 
@@ -45,8 +46,8 @@ void quadrotor_train_step(benchmark::State& state, LossForm form) {
   policy->set_input_normalization(torch::tensor({2.5, 2.5, 2.5, 0.0, 0.0, 0.0}),
                                   torch::tensor({2.5, 2.5, 2.5, 4.0, 3.0, 1.0}));
   policy->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({9.81, 0.0, 0.0}));
-  torch::optim::Adam optimizer(policy->parameters(),
-                               torch::optim::AdamOptions(1e-3).weight_decay(1e-5));
+  stablebc::training::FusedAdam optimizer(policy->parameters(),
+                                        torch::optim::AdamOptions(1e-3).weight_decay(1e-5));
   stablebc::dynamics::Quadrotor dyn;
   auto gen = m::make_generator(2);
   // states spread over the room, slow velocities; actions near hover

@@ -8,6 +8,7 @@
 #include "stablebc/common/allocator.h"
 #include "stablebc/dynamics/single_integrator.h"
 #include "stablebc/loss/stable_bc_loss.h"
+#include "stablebc/training/fused_adam.h"
 
 namespace {
 
@@ -18,7 +19,7 @@ void train_step(benchmark::State& state, LossForm form) {
   const int64_t batch = state.range(0);
   stablebc::models::Policy policy(stablebc::models::PolicyOptions(2, 2, 2).hidden({64, 64}));
   policy->reset_parameters(stablebc::models::make_generator(1));
-  torch::optim::Adam optimizer(policy->parameters(), torch::optim::AdamOptions(1e-4));
+  stablebc::training::FusedAdam optimizer(policy->parameters(), torch::optim::AdamOptions(1e-4));
   stablebc::dynamics::SingleIntegrator dyn(2);
   auto gen = stablebc::models::make_generator(2);
   auto s = torch::rand({batch, 4}, gen) * 20.0 - 10.0;

@@ -10,6 +10,7 @@
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/seed.h"
+#include "stablebc/training/fused_adam.h"
 
 namespace stablebc::training {
 
@@ -22,7 +23,7 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
   const auto pixels = pixels_in.to(torch::kFloat32).contiguous();
   const int64_t n = pixels.size(0);
   const int64_t batch = o.batch_size > 0 ? o.batch_size : std::max<int64_t>(1, n / 10);
-  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
+  FusedAdam optimizer(model->parameters(), torch::optim::AdamOptions(o.lr));
   const auto start = std::chrono::steady_clock::now();
   model->train();
   for (int64_t epoch = 1; epoch <= o.epochs; ++epoch) {

@@ -11,6 +11,7 @@
 #include "stablebc/datasets/batching.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/training/checkpoint.h"
+#include "stablebc/training/fused_adam.h"
 #include "stablebc/common/error.h"
 #include "stablebc/models/finite_weights.h"
 
@@ -107,7 +108,7 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
     val_target = validation.u.to(dtype);
   }
 
-  torch::optim::Adam optimizer(policy_->parameters(),
+  FusedAdam optimizer(policy_->parameters(),
                                torch::optim::AdamOptions(options_.lr).weight_decay(options_.weight_decay));
   const std::string print = fingerprint(options_, policy_, train, batch_size);
   CheckpointState ckpt;
