@@ -37,6 +37,7 @@ stablebc_add_library(core
     src/dynamics/registry.cpp
     src/loss/closed_loop_jacobian.cpp
     src/loss/eigen_term.cpp
+    src/loss/hurwitz.cpp
     src/loss/stable_bc_loss.cpp
     models/initialization.cpp
     models/policy.cpp
@@ -188,7 +189,8 @@ install(FILES ${PROJECT_BINARY_DIR}/StableBCConfig.cmake
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
-                 eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp)
+                 eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp
+                 eval/benchmarks/autoencoder_bench.cpp)
   target_link_libraries(stablebc_bench PRIVATE stablebc::experiments OpenMP::OpenMP_CXX benchmark::benchmark)
   stablebc_project_target(stablebc_bench)
 endif()

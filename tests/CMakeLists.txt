@@ -7,6 +7,7 @@ add_executable(stablebc_tests
   test_batching.cpp
   test_closed_loop_jacobian.cpp
   test_eigen_term.cpp
+  test_hurwitz.cpp
   test_stable_bc_loss.cpp
   test_golden_loss.cpp
   test_trainer.cpp

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
+
 #include "stablebc/models/policy.h"
 #include "stablebc/dynamics/linear.h"
 #include "stablebc/dynamics/quadrotor.h"
 #include "stablebc/dynamics/single_integrator.h"
 #include "stablebc/loss/closed_loop_jacobian.h"
+#include "stablebc/loss/stable_bc_loss.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {
@@ -118,6 +121,70 @@ TEST(ClosedLoopJacobian, IsDifferentiableWithCreateGraph) {
   const auto& w0 = policy->layers()[0]->weight;
   ASSERT_TRUE(w0.grad().defined());
   EXPECT_GT(w0.grad().abs().sum().item<double>(), 0.0);
+}
+
+// The two routes of batched_jacobian compute the same loss and the same
+// gradients (the bar: 1e-6 relative), in float32 as training runs,
+// for the model-free ReLU policy of the intersection and the model-based tanh
+// policy of the quadrotor, at a batch on each side of kStackedRowsLimit.
+struct RouteResult {
+  double loss;
+  std::vector<torch::Tensor> grads;
+};
+
+RouteResult loss_and_grads(models::Policy& policy, const dynamics::Dynamics& dyn, const torch::Tensor& s,
+                           const torch::Tensor& u, int64_t nx, LossForm form, JacobianRoute route) {
+  StableBcLossOptions o;
+  o.form = form;
+  o.route = route;
+  const PolicyFn fn = [&](const torch::Tensor& x) { return policy->forward(x); };
+  auto terms = stable_bc_loss(fn, &dyn, s, u, nx, o);
+  policy->zero_grad(/*set_to_none=*/true);
+  terms.total.backward();
+  RouteResult r{terms.total.item<double>(), {}};
+  for (const auto& p : policy->parameters()) r.grads.push_back(p.grad().clone());
+  return r;
+}
+
+double relative(const torch::Tensor& a, const torch::Tensor& b) {
+  return ((a - b).norm() / b.norm().clamp_min(1e-30)).item<double>();
+}
+
+void expect_routes_agree(models::Policy& policy, const dynamics::Dynamics& dyn, const torch::Tensor& s,
+                         const torch::Tensor& u, int64_t nx, LossForm form) {
+  const auto stacked = loss_and_grads(policy, dyn, s, u, nx, form, JacobianRoute::kStacked);
+  const auto per_output = loss_and_grads(policy, dyn, s, u, nx, form, JacobianRoute::kPerOutput);
+  EXPECT_LE(std::fabs(stacked.loss - per_output.loss), 1e-6 * std::fabs(stacked.loss));
+  ASSERT_EQ(stacked.grads.size(), per_output.grads.size());
+  for (size_t i = 0; i < stacked.grads.size(); ++i) {
+    EXPECT_GT(stacked.grads[i].norm().item<double>(), 0.0) << "parameter " << i << " got no gradient";
+    EXPECT_LE(relative(per_output.grads[i], stacked.grads[i]), 1e-6) << "parameter " << i;
+  }
+}
+
+TEST(JacobianRoutes, AgreeOnTheModelFreeReluLoss) {
+  for (int64_t batch : {10, 300}) {
+    models::Policy policy(models::PolicyOptions(2, 2, 2).hidden({64, 64}));
+    policy->reset_parameters(models::make_generator(5));
+    dynamics::SingleIntegrator dyn(2);
+    auto gen = models::make_generator(6);
+    auto s = torch::rand({batch, 4}, gen) * 20.0 - 10.0;
+    auto u = torch::rand({batch, 2}, gen) * 2.0 - 1.0;
+    expect_routes_agree(policy, dyn, s, u, 2, LossForm::kModelFree);
+  }
+}
+
+TEST(JacobianRoutes, AgreeOnTheModelBasedTanhLoss) {
+  for (int64_t batch : {8, 200}) {
+    models::Policy policy(models::PolicyOptions(6, 0, 3).hidden({64, 64, 64}).activation(models::Activation::kTanh));
+    policy->reset_parameters(models::make_generator(7));
+    policy->set_output_affine(torch::tensor({1.0, 0.4, 0.4}), torch::tensor({9.81, 0.0, 0.0}));
+    dynamics::Quadrotor dyn;
+    auto gen = models::make_generator(8);
+    auto s = torch::cat({torch::rand({batch, 3}, gen) * 5.0, torch::randn({batch, 3}, gen) * 0.5}, 1);
+    auto u = torch::tensor({9.81, 0.0, 0.0}).expand({batch, 3}) + torch::randn({batch, 3}, gen) * 0.2;
+    expect_routes_agree(policy, dyn, s, u, 6, LossForm::kModelBased);
+  }
 }
 
 }  // namespace

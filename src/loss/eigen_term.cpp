@@ -10,6 +10,8 @@
 #include <limits>
 #include <vector>
 
+#include "stablebc/loss/hurwitz.h"
+
 namespace stablebc::loss {
 namespace {
 
@@ -84,6 +86,9 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
       out[b] = screen_2x2(mb, c);
       continue;
     }
+    // Continuous: a matrix certified Hurwitz has no unstable eigenvalue and
+    // takes no further part (about 10x cheaper than the Schur form below).
+    if (!c.discrete && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) continue;
     m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
     solver.compute(m, /*computeEigenvectors=*/false);
     if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample

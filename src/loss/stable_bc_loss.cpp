@@ -68,7 +68,7 @@ LossTerms stable_bc_loss(const PolicyFn& policy, const dynamics::Dynamics* dyn,
 
   const auto closed = closed_loop_jacobian(policy, *dyn, state, nx,
                                            /*include_environment=*/model_based && ny > 0,
-                                           /*create_graph=*/true);
+                                           /*create_graph=*/true, options.route);
   terms.mse = torch::mse_loss(closed.action, target);
   terms.total = terms.mse;
   torch::Tensor a;

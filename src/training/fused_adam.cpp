@@ -21,10 +21,10 @@ bool fusable(const torch::Tensor& p, const torch::Tensor& grad) {
 // denom = sqrt(v) / sqrt(bc2) + eps; p = p + ((-lr/bc1)*m) / denom. Scalars are
 // rounded to the parameter's type first, as the tensor kernels do. The result
 // is bit for bit torch::optim::Adam's on an AVX2 machine (tested).
-// Compiled twice: with FMA and AVX2 (vectorised, hardware fma) and for any
+// Compiled twice: for CPUs with FMA (vectorised, hardware fma) and for any
 // x86-64 (std::fma in software: slower, the same numbers); the loader picks.
 template <typename T>
-__attribute__((target_clones("arch=haswell", "default"))) void update(
+__attribute__((target_clones("fma", "default"))) void update(
     T* __restrict p, const T* __restrict grad, T* __restrict m, T* __restrict v, int64_t n, double beta1,
     double beta2, double bc1, double bc2, double lr, double eps, double weight_decay) {
   const T b1 = static_cast<T>(beta1), one_minus_b1 = static_cast<T>(1 - beta1);
