@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 
 namespace stablebc::loss {
 namespace {
@@ -23,8 +24,14 @@ bool certainly_hurwitz(const double* a, int64_t n) {
   }
   if (scale == 0) return false;  // all eigenvalues 0: on the boundary
   constexpr int64_t kN = kMaxHurwitzOrder;
-  std::array<double, kN * kN> b{}, m{}, next{};
-  for (int64_t i = 0; i < n * n; ++i) b[i] = a[i] / scale;
+  // Only the first n * n entries of each buffer are used (row stride n).
+  double b[kN * kN], buffer_a[kN * kN], buffer_b[kN * kN];
+  double* m = buffer_a;
+  double* next = buffer_b;
+  for (int64_t i = 0; i < n * n; ++i) {
+    b[i] = a[i] / scale;
+    m[i] = 0;
+  }
   // Faddeev-LeVerrier: M_1 = I, c_k = -tr(B M_k) / k, M_{k+1} = B M_k + c_k I.
   // p(s) = s^n + c_1 s^(n-1) + ... + c_n.
   std::array<double, kN + 1> c{};
@@ -42,7 +49,7 @@ bool certainly_hurwitz(const double* a, int64_t n) {
     for (int64_t i = 0; i < n; ++i) trace += next[i * n + i];
     c[k] = -trace / static_cast<double>(k);
     if (!(c[k] > kMargin)) return false;  // a Hurwitz polynomial has positive coefficients
-    m = next;
+    std::swap(m, next);
     for (int64_t i = 0; i < n; ++i) m[i * n + i] += c[k];
   }
   // Routh array: row 0 = c0 c2 c4 ..., row 1 = c1 c3 c5 ...; each next row
