@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(stablebc VERSION 0.4.0 LANGUAGES CXX)
+project(stablebc VERSION 0.5.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -127,10 +127,11 @@ stablebc_add_library(experiments
     src/experiments/paper_report.cpp
     src/experiments/sweep.cpp
     src/experiments/profile.cpp
-    src/experiments/code_version.cpp)
+    src/experiments/code_version.cpp
+    src/experiments/blas_kernels.cpp)
 target_link_libraries(stablebc_experiments
   PUBLIC stablebc_tasks
-  PRIVATE fmt::fmt Threads::Threads $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE fmt::fmt Threads::Threads ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # The commit the library is built from, refreshed at every build: run records name it.
 add_custom_target(stablebc_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/stablebc_commit.h
@@ -173,7 +174,7 @@ install(TARGETS stablebc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The paper's published curves, found by an installed binary next to itself.
 install(DIRECTORY datasets/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stablebc/reference)
 
-# ---- the installable CMake package: find_package(StableBC 0.4 COMPONENTS core) --
+# ---- the installable CMake package: find_package(StableBC 0.5 COMPONENTS core) --
 include(CMakePackageConfigHelpers)
 set(STABLEBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/StableBC)
 configure_package_config_file(cmake/StableBCConfig.cmake.in

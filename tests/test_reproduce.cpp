@@ -9,6 +9,7 @@
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
+#include "stablebc/experiments/blas_kernels.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/tasks/intersection_task.h"
@@ -72,6 +73,16 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   const auto b = load_record(out + "/runs/stable_bc/demos2_rep0.json", "intersection", {"stable_bc", 2, 0});
   EXPECT_EQ(a.data_seed, b.data_seed);
   EXPECT_EQ(a.eval_seed, b.eval_seed);
+  // Records name the BLAS kernels that computed them (the process's own).
+  EXPECT_EQ(a.blas, blas_kernels());
+}
+
+TEST(BlasKernels, NameTheLibraryAndItsCore) {
+  const auto s = blas_kernels();
+  if (s.rfind("OpenBLAS", 0) == 0)
+    EXPECT_NE(s.find(", core "), std::string::npos) << s;
+  else
+    EXPECT_EQ(s, "not OpenBLAS");
 }
 
 TEST(Reproduce, OneJobAndTwoJobsGiveTheSameRecords) {
@@ -150,8 +161,10 @@ TEST(RunRecord, RoundTripAndMismatch) {
   r.data_seed = 1ull << 63;
   r.config_json = "{\"lr\": 0.0001}";
   r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  r.blas = "OpenBLAS 0.3.21, core Haswell";
   save_record(r, dir.file("r.json"));
   const auto back = load_record(dir.file("r.json"), "intersection", {"ccil", 5, 3});
+  EXPECT_EQ(back.blas, r.blas);
   EXPECT_EQ(back.data_seed, r.data_seed);
   EXPECT_EQ(back.tests.at(2).scores, r.tests.at(2).scores);
   EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"ccil", 5, 4}), InputError,

@@ -87,9 +87,10 @@ std::vector<TaskResults> read_results(const std::string& dir) {
 
 double run_seconds(const RunRecord& r) { return r.collect_seconds + r.train_seconds + r.eval_seconds; }
 
-std::string code_versions(const std::vector<RunRecord>& records) {
+// "`a` (3 runs), `b` (2 runs)": how many records name each value of a field.
+std::string counted(const std::vector<RunRecord>& records, std::string RunRecord::*field) {
   std::map<std::string, size_t> count;
-  for (const auto& r : records) ++count[r.code.empty() ? "(not recorded)" : r.code];
+  for (const auto& r : records) ++count[(r.*field).empty() ? "(not recorded)" : r.*field];
   std::string s;
   for (const auto& [code, n] : count) s += fmt::format("{}`{}` ({} runs)", s.empty() ? "" : ", ", code, n);
   return s.empty() ? "-" : s;
@@ -137,7 +138,8 @@ std::string configuration(const TaskResults& t) {
                     "settings over the defaults `{}`{}\n",
                     get("seed"), get("rollouts"), get("epochs"), s.contains("training") ? s.at("training").dump() : "{}",
                     t.task->subject_recordings() ? ", rows drawn " + get("subject_draw") : "");
-  md += fmt::format("- code: {}\n", code_versions(t.records));
+  md += fmt::format("- code: {}\n", counted(t.records, &RunRecord::code));
+  md += fmt::format("- BLAS kernels: {}\n", counted(t.records, &RunRecord::blas));
   double cpu = 0;
   for (const auto& r : t.records) cpu += run_seconds(r);
   md += fmt::format("- CPU time of the recorded runs (collection, training, evaluation; one core each): {}\n",

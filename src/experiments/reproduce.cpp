@@ -28,6 +28,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
+#include "stablebc/experiments/blas_kernels.h"
 #include "stablebc/experiments/code_version.h"
 #include "stablebc/experiments/data_plan.h"
 #include "stablebc/experiments/summary_report.h"
@@ -141,6 +142,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   r.eval_seed = eval_seed(o.seed, key.rep);
   r.command = run_command(task.name(), o, key);
   r.code = code_version();
+  r.blas = blas_kernels();
   auto prepared = prepare_run(task, o, key, plan, store);
   r.data_seed = prepared.data.seed;
   r.collect_seconds = prepared.data.seconds;

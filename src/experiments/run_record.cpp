@@ -35,7 +35,8 @@ void save_record(const RunRecord& r, const std::string& path) {
             {"final_loss", r.final_loss},
             {"tests", tests},
             {"command", r.command},
-            {"code", r.code}};
+            {"code", r.code},
+            {"blas", r.blas}};
   // The record's own hash over its compact form (keys sorted, numbers in
   // shortest round-trip form) detects a damaged or edited record on load.
   j["content_hash"] = content_hash(j.dump());
@@ -71,6 +72,7 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
     r.final_loss = j.at("final_loss").get<double>();
     r.command = j.value("command", "");  // records of 0.3 have neither
     r.code = j.value("code", "");
+    r.blas = j.value("blas", "");  // records before 0.5 do not name it
     for (const auto& [test, m] : j.at("tests").items()) {
       TestMetrics t;
       t.mean = m.at("mean").get<double>();

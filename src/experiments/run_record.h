@@ -33,8 +33,9 @@ struct RunRecord {
   double final_loss = 0;
   std::map<int, TestMetrics> tests;   ///< test case -> metrics
   /// The command that reruns exactly this run, from its results folder (or
-  /// with another --out); and the code it was made with (code_version()).
-  std::string command, code;
+  /// with another --out); the code it was made with (code_version()); and the
+  /// BLAS kernels that computed it (blas_kernels(); empty in records before 0.5).
+  std::string command, code, blas;
 };
 
 void save_record(const RunRecord& record, const std::string& path);
