@@ -77,6 +77,16 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   EXPECT_EQ(a.blas, blas_kernels());
 }
 
+TEST(Reproduce, SchedulesTheSmallestAmountFirstAndTheCostlierAlgorithmFirstWithinIt) {
+  std::vector<RunKey> runs{{"bc", 20, 0}, {"stable_bc", 20, 0}, {"bc", 5, 0},
+                           {"stable_bc", 5, 1}, {"bc", 5, 1},  {"stable_bc", 5, 0}};
+  schedule_runs(runs);
+  std::vector<std::string> ids;
+  for (const auto& k : runs) ids.push_back(k.id());
+  EXPECT_EQ(ids, (std::vector<std::string>{"stable_bc/demos5_rep1", "stable_bc/demos5_rep0", "bc/demos5_rep0",
+                                           "bc/demos5_rep1", "stable_bc/demos20_rep0", "bc/demos20_rep0"}));
+}
+
 TEST(BlasKernels, NameTheLibraryAndItsCore) {
   const auto s = blas_kernels();
   if (s.rfind("OpenBLAS", 0) == 0)

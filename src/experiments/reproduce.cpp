@@ -403,6 +403,14 @@ std::string run_command(const std::string& task, const ReproduceOptions& o, cons
   return c + " --only " + key.id() + " --out .";
 }
 
+void schedule_runs(std::vector<RunKey>& runs) {
+  auto cost = [](const RunKey& k) { return algorithms::find_algorithm(k.algorithm).relative_cost; };
+  std::stable_sort(runs.begin(), runs.end(), [&](const RunKey& a, const RunKey& b) {
+    if (a.demos != b.demos) return a.demos < b.demos;
+    return cost(a) > cost(b);
+  });
+}
+
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& o_in, std::ostream& log) {
   ReproduceOptions o = o_in;
   if (o.algorithms.empty()) o.algorithms = task.default_algorithms();
@@ -478,13 +486,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         if (fs::exists(path)) records.push_back(load_record(path, task.name(), key));
         else todo.push_back(key);
       }
-  // Longest runs first (more demonstrations, then the costlier algorithms), so
-  // the last job to finish is a short one and no core idles through a long tail.
-  auto cost_rank = [](const RunKey& k) {
-    return std::make_pair(k.demos, algorithms::find_algorithm(k.algorithm).relative_cost);
-  };
-  std::stable_sort(todo.begin(), todo.end(),
-                   [&](const RunKey& a, const RunKey& b) { return cost_rank(a) > cost_rank(b); });
+  schedule_runs(todo);
   if (!o.emit_jobs.empty()) {
     write_job_lists(task, o, todo, plans, log);
     return records;

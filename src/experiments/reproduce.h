@@ -95,6 +95,12 @@ uint64_t data_seed(uint64_t base, int64_t demos, int64_t rep);
 uint64_t train_seed(uint64_t base, int64_t rep);
 uint64_t eval_seed(uint64_t base, int64_t rep);
 
+/// The order in which the runs left are trained: the smallest data amount
+/// first, so that an interrupted grid has whole data points (every algorithm
+/// and repetition of the cheap amounts) rather than a scatter; within one
+/// amount the costlier algorithms first, so the jobs end together.
+void schedule_runs(std::vector<RunKey>& runs);
+
 /// Runs what is missing, then writes the summary. Returns every record.
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& options,
                                  std::ostream& log);
