@@ -2,9 +2,11 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "stablebc/common/error.h"
@@ -93,6 +95,20 @@ TEST(BlasKernels, NameTheLibraryAndItsCore) {
     EXPECT_NE(s.find(", core "), std::string::npos) << s;
   else
     EXPECT_EQ(s, "not OpenBLAS");
+}
+
+TEST(BlasKernels, TwoJobsAskingAtOnceReadTheSameName) {
+  // openblas_get_config rewrites one static buffer per call; reproduce's jobs
+  // ask from their own threads when they save a record.
+  const auto expected = blas_kernels();
+  std::atomic<int> differing{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 2000; ++i) differing += blas_kernels() != expected;
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(differing.load(), 0);
 }
 
 TEST(Reproduce, OneJobAndTwoJobsGiveTheSameRecords) {

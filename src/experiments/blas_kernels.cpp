@@ -4,7 +4,9 @@
 
 namespace stablebc::experiments {
 
-std::string blas_kernels() {
+namespace {
+
+std::string look_up() {
   // Looked up at run time: the BLAS is whatever libblas.so.3 the system's
   // alternatives point to, which may not be OpenBLAS at all.
   using Text = char* (*)();
@@ -15,6 +17,15 @@ std::string blas_kernels() {
   while (!s.empty() && s.back() == ' ') s.pop_back();
   if (core != nullptr) s += std::string(", core ") + core();
   return s;
+}
+
+}  // namespace
+
+std::string blas_kernels() {
+  // Once per process: openblas_get_config rebuilds one static buffer at every
+  // call, so two reproduce jobs asking at once could read it half written.
+  static const std::string kernels = look_up();
+  return kernels;
 }
 
 }  // namespace stablebc::experiments
