@@ -12,9 +12,12 @@
 
 namespace stablebc::loss {
 
-/// True when `a` (n x n, row-major) is certainly Hurwitz: every entry of the
-/// Routh array's first column of its characteristic polynomial, computed for
-/// a / max|a_ij| in double precision, exceeds a margin far above rounding.
+/// True when `a` (n x n, row-major) is certainly Hurwitz: every coefficient
+/// of its characteristic polynomial and every entry of the Routh array's first
+/// column, computed for a / max|a_ij| in double precision, exceeds four times
+/// a running bound on its own rounding error (carried through the Faddeev-
+/// LeVerrier products and the Routh rows), so ill-conditioned matrices are
+/// never certified by accident.
 /// False means "not certified" (unstable, on or near the imaginary axis, or a
 /// Routh entry too small to trust): the caller then decides with eigenvalues.
 /// Non-finite entries and n < 1 are never certified. n up to kMaxHurwitzOrder.
