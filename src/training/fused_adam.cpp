@@ -11,8 +11,8 @@ namespace {
 bool fusable(const torch::Tensor& p, const torch::Tensor& grad) {
   const auto type = p.scalar_type();
   return (type == torch::kFloat32 || type == torch::kFloat64) && grad.scalar_type() == type &&
-         !grad.is_sparse() && p.is_contiguous() && grad.is_contiguous() && p.device().is_cpu() &&
-         !p.is_complex();
+         grad.layout() == torch::kStrided && p.layout() == torch::kStrided && p.is_contiguous() &&
+         grad.is_contiguous() && p.device().is_cpu();
 }
 
 // One parameter's update, in the operation order of torch::optim::Adam::step
@@ -20,13 +20,14 @@ bool fusable(const torch::Tensor& p, const torch::Tensor& grad) {
 // use: g += wd*p; m = (1-b1)*g + m*b1; v = ((1-b2)*g)*g + v*b2;
 // denom = sqrt(v) / sqrt(bc2) + eps; p = p + ((-lr/bc1)*m) / denom. Scalars are
 // rounded to the parameter's type first, as the tensor kernels do. The result
-// is bit for bit torch::optim::Adam's on an AVX2 machine (tested).
-// Compiled twice: for CPUs with FMA (vectorised, hardware fma) and for any
-// x86-64 (std::fma in software: slower, the same numbers); the loader picks.
+// is bit for bit torch::optim::Adam's where LibTorch runs its AVX2 or AVX-512
+// kernels (tested on this machine); on a CPU without them torch's scalar
+// kernel rounds without FMA and the two differ in the last bits.
 template <typename T>
-__attribute__((target_clones("fma", "default"))) void update(
-    T* __restrict p, const T* __restrict grad, T* __restrict m, T* __restrict v, int64_t n, double beta1,
-    double beta2, double bc1, double bc2, double lr, double eps, double weight_decay) {
+inline __attribute__((always_inline)) void update_body(T* __restrict p, const T* __restrict grad,
+                                                       T* __restrict m, T* __restrict v, int64_t n, double beta1,
+                                                       double beta2, double bc1, double bc2, double lr,
+                                                       double eps, double weight_decay) {
   const T b1 = static_cast<T>(beta1), one_minus_b1 = static_cast<T>(1 - beta1);
   const T b2 = static_cast<T>(beta2), one_minus_b2 = static_cast<T>(1 - beta2);
   const T root_bc2 = static_cast<T>(std::sqrt(bc2));
@@ -41,6 +42,30 @@ __attribute__((target_clones("fma", "default"))) void update(
     p[i] = p[i] + step_size * m[i] / denom;
   }
 }
+
+// Compiled twice on x86-64: for CPUs with FMA (vectorised, hardware fma) and
+// for any other (std::fma in software: slower, the same numbers as the FMA
+// clone); the loader picks. Non-template functions, as clang's
+// multiversioning requires.
+#if defined(__x86_64__)
+#define STABLEBC_FMA_CLONES __attribute__((target_clones("fma", "default")))
+#else
+#define STABLEBC_FMA_CLONES
+#endif
+
+STABLEBC_FMA_CLONES void update(float* __restrict p, const float* __restrict grad, float* __restrict m,
+                                float* __restrict v, int64_t n, double beta1, double beta2, double bc1, double bc2,
+                                double lr, double eps, double weight_decay) {
+  update_body(p, grad, m, v, n, beta1, beta2, bc1, bc2, lr, eps, weight_decay);
+}
+
+STABLEBC_FMA_CLONES void update(double* __restrict p, const double* __restrict grad, double* __restrict m,
+                                double* __restrict v, int64_t n, double beta1, double beta2, double bc1,
+                                double bc2, double lr, double eps, double weight_decay) {
+  update_body(p, grad, m, v, n, beta1, beta2, bc1, bc2, lr, eps, weight_decay);
+}
+
+#undef STABLEBC_FMA_CLONES
 
 }  // namespace
 

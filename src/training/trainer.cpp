@@ -109,7 +109,7 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
   }
 
   FusedAdam optimizer(policy_->parameters(),
-                               torch::optim::AdamOptions(options_.lr).weight_decay(options_.weight_decay));
+                      torch::optim::AdamOptions(options_.lr).weight_decay(options_.weight_decay));
   const std::string print = fingerprint(options_, policy_, train, batch_size);
   CheckpointState ckpt;
   const bool checkpoints = !options_.checkpoint_path.empty();
