@@ -130,6 +130,7 @@ TEST(ClosedLoopJacobian, IsDifferentiableWithCreateGraph) {
 struct RouteResult {
   double loss;
   std::vector<torch::Tensor> grads;
+  int64_t unstable_samples;
 };
 
 RouteResult loss_and_grads(models::Policy& policy, const dynamics::Dynamics& dyn, const torch::Tensor& s,
@@ -141,7 +142,7 @@ RouteResult loss_and_grads(models::Policy& policy, const dynamics::Dynamics& dyn
   auto terms = stable_bc_loss(fn, &dyn, s, u, nx, o);
   policy->zero_grad(/*set_to_none=*/true);
   terms.total.backward();
-  RouteResult r{terms.total.item<double>(), {}};
+  RouteResult r{terms.total.item<double>(), {}, terms.eigen.unstable_samples};
   for (const auto& p : policy->parameters()) r.grads.push_back(p.grad().clone());
   return r;
 }
@@ -154,12 +155,20 @@ void expect_routes_agree(models::Policy& policy, const dynamics::Dynamics& dyn, 
                          const torch::Tensor& u, int64_t nx, LossForm form) {
   const auto stacked = loss_and_grads(policy, dyn, s, u, nx, form, JacobianRoute::kStacked);
   const auto per_output = loss_and_grads(policy, dyn, s, u, nx, form, JacobianRoute::kPerOutput);
+  EXPECT_GT(stacked.unstable_samples, 0) << "the eigenvalue term is not active: the check would be empty";
   EXPECT_LE(std::fabs(stacked.loss - per_output.loss), 1e-6 * std::fabs(stacked.loss));
   ASSERT_EQ(stacked.grads.size(), per_output.grads.size());
   for (size_t i = 0; i < stacked.grads.size(); ++i) {
     EXPECT_GT(stacked.grads[i].norm().item<double>(), 0.0) << "parameter " << i << " got no gradient";
     EXPECT_LE(relative(per_output.grads[i], stacked.grads[i]), 1e-6) << "parameter " << i;
   }
+  // kAuto is one of the two, bit for bit: stacked up to kStackedRowsLimit rows.
+  const auto chosen = loss_and_grads(policy, dyn, s, u, nx, form, JacobianRoute::kAuto);
+  const int64_t n_out = policy->forward(s.slice(0, 0, 1)).size(1);
+  const auto& expected = n_out * s.size(0) <= kStackedRowsLimit ? stacked : per_output;
+  EXPECT_EQ(chosen.loss, expected.loss);
+  for (size_t i = 0; i < chosen.grads.size(); ++i)
+    EXPECT_TRUE(torch::equal(chosen.grads[i], expected.grads[i])) << "parameter " << i;
 }
 
 TEST(JacobianRoutes, AgreeOnTheModelFreeReluLoss) {

@@ -33,7 +33,8 @@ struct StableBcLossOptions {
   double lambda_a2 = 0.1;    ///< model-free weight of ||A2||_F (the reference's lambda1)
   double lambda_eig = 10.0;  ///< weight of the eigenvalue term (lambda2; model-based: lambda)
   EigenTermOptions eigen;    ///< batch reduction and defect guard of the eigenvalue term
-  /// How A's Jacobian rows are taken (the same numbers either way; speed only).
+  /// How A's Jacobian rows are taken: the same quantity either way, equal to float rounding
+  /// (the route, and so kStackedRowsLimit, is part of what a result depends on).
   JacobianRoute route = JacobianRoute::kAuto;
 };
 
