@@ -202,6 +202,14 @@ TEST(PaperReport, FromRecordsAloneAndTheSameTwice) {
             std::string::npos);
   EXPECT_NE(md.find("| holds |"), std::string::npos);
   EXPECT_NE(md.find("- profiles covered: quick 18/24, paper 36/320"), std::string::npos) << md;
+  // Progress over the whole profile, and the claims of a task not started yet, not run.
+  EXPECT_NE(md.find("- profile paper: 76 of 660 runs recorded (intersection 36/320, quadrotor 0/180, visual 0/80, "
+                    "air_hockey 40/80)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| quadrotor | Model-based Stable-BC has a higher success rate than BC"), std::string::npos);
+  EXPECT_NE(md.find("| no results folder for this task yet | not run |"), std::string::npos);
+  EXPECT_EQ(r.claims, paper_claims().size());
   EXPECT_NE(md.find("### Against the published curve"), std::string::npos);
   EXPECT_NE(md.find("| Stable-BC | 1 | 5 | -12.80 |"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir.file("figures/intersection.png")));
@@ -216,6 +224,9 @@ TEST(PaperReport, FromRecordsAloneAndTheSameTwice) {
   const auto one = write_report({dir.file("intersection"), ""}, log);
   EXPECT_EQ(one.tasks, 1u);
   EXPECT_EQ(one.markdown_path, dir.file("intersection") + "/report.md");
+  const auto one_md = read(one.markdown_path);
+  EXPECT_EQ(one_md.find("## Progress"), std::string::npos);
+  EXPECT_EQ(one_md.find("| air_hockey |"), std::string::npos);
 }
 
 TEST(PaperReport, BadFoldersAreNamed) {

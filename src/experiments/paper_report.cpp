@@ -96,21 +96,52 @@ std::string counted(const std::vector<RunRecord>& records, std::string RunRecord
   return s.empty() ? "-" : s;
 }
 
-// "quick 66/66, paper 66/660": how much of each profile's grid of the task has records.
-std::string coverage(const std::string& task, const std::vector<RunRecord>& records) {
+struct Coverage {
+  size_t done = 0, planned = 0;
+};
+
+// How many of a grid's runs have records.
+Coverage grid_coverage(const TaskGrid& g, const std::vector<RunRecord>& records) {
   std::set<std::string> have;
   for (const auto& r : records) have.insert(r.key.id());
+  Coverage c;
+  for (auto d : g.demos)
+    for (int64_t rep = 0; rep < g.reps; ++rep)
+      for (const auto& a : g.algorithms) ++c.planned, c.done += have.count(RunKey{a, d, rep}.id());
+  return c;
+}
+
+// "quick 66/66, paper 66/660": how much of each profile's grid of the task has records.
+std::string coverage(const std::string& task, const std::vector<RunRecord>& records) {
   std::string s;
   for (const auto& p : profiles())
     for (const auto& g : p.grids) {
       if (g.task != task) continue;
-      size_t planned = 0, done = 0;
-      for (auto d : g.demos)
-        for (int64_t rep = 0; rep < g.reps; ++rep)
-          for (const auto& a : g.algorithms) ++planned, done += have.count(RunKey{a, d, rep}.id());
-      s += fmt::format("{}{} {}/{}", s.empty() ? "" : ", ", p.name, done, planned);
+      const auto c = grid_coverage(g, records);
+      s += fmt::format("{}{} {}/{}", s.empty() ? "" : ", ", p.name, c.done, c.planned);
     }
   return s.empty() ? "-" : s;
+}
+
+// "- profile paper: 7 of 660 runs recorded (intersection 7/320, quadrotor 0/180, ...)":
+// each profile over every task, those without a folder yet included.
+std::string profile_progress(const std::vector<TaskResults>& results) {
+  std::string s;
+  for (const auto& p : profiles()) {
+    Coverage all;
+    std::string per_task;
+    for (const auto& g : p.grids) {
+      const auto it = std::find_if(results.begin(), results.end(),
+                                   [&](const TaskResults& t) { return t.task->name() == g.task; });
+      static const std::vector<RunRecord> none;
+      const auto c = grid_coverage(g, it == results.end() ? none : it->records);
+      all.done += c.done, all.planned += c.planned;
+      per_task += fmt::format("{}{} {}/{}", per_task.empty() ? "" : ", ", g.task, c.done, c.planned);
+    }
+    s += fmt::format("- profile {}: {} of {} runs recorded{} ({})\n", p.name, all.done, all.planned,
+                     all.done == all.planned ? ", complete" : "", per_task);
+  }
+  return s;
 }
 
 // Headings of an embedded summary two levels down.
@@ -177,12 +208,20 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   const std::string figures = o.from + "/figures";
   fs::create_directories(figures);
 
-  // The claims of the tasks present, in the paper's order.
+  // The claims in the paper's order: a task's folder only, or every claim of
+  // a folder of task folders (a task not started yet: its claims not run).
+  const bool one_task = fs::exists(o.from + "/experiment.json");
   std::string claims_rows;
   for (const auto& claim : paper_claims()) {
     const auto it = std::find_if(results.begin(), results.end(),
                                  [&](const TaskResults& t) { return t.task->name() == claim.task; });
-    if (it == results.end()) continue;
+    if (it == results.end()) {
+      if (one_task) continue;
+      ++out.claims, ++out.not_run;
+      claims_rows += fmt::format("| {} | {} | {} | no results folder for this task yet | not run |\n", claim.task,
+                                 claim.statement, claim.paper);
+      continue;
+    }
     const auto check = check_claim(claim, *it->task, by_cell(it->records));
     ++out.claims;
     switch (check.outcome) {
@@ -226,6 +265,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
                     "test starts), and for air hockey the paper's repeated-measures ANOVA with the repetitions "
                     "(players) as subjects; a claim holds where its tests reach p < 0.05 in its direction.\n\n",
                     out.records, out.tasks);
+  if (!one_task) md += "## Progress\n\n" + profile_progress(results) + "\n";
   md += "## Claims\n\n";
   md += fmt::format("- {} claims checked: {} hold, {} hold where run (some of their amounts not run), {} hold in "
                     "part, {} not shown (no test significant either way), {} do not hold, {} not run yet\n",
