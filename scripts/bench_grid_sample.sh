@@ -1,8 +1,9 @@
 #!/bin/sh
 # The sampled grid of README.md's "Speed" section: one run of every task,
 # algorithm and data size of the quick profile (small and medium counts, rep 0:
-# 22 runs), trained by two builds of stablebc in alternation, one run at a time,
-# each in its own fresh folder. Prints the summed training time per task of
+# 22 runs), trained by two builds of stablebc in alternation (old first, then
+# new first, and so on), one run at a time, each build in its own results
+# folders (a task's runs share their data, as in a grid). Prints the summed training time per task of
 # each build (one job, one thread, so wall time is CPU time) and whether the two
 # builds' results agree (largest relative change of a final loss and of a
 # test's mean score).
@@ -15,7 +16,7 @@ set -eu
 [ $# -ge 2 ] || { echo "usage: bench_grid_sample.sh OLD_STABLEBC NEW_STABLEBC [OUT_DIR]" >&2; exit 2; }
 old=$(realpath "$1"); new=$(realpath "$2")
 for b in "$old" "$new"; do [ -x "$b" ] || { echo "bench_grid_sample.sh: $b is not an executable" >&2; exit 2; }; done
-if [ $# -ge 3 ]; then out=$3; mkdir -p "$out"; else out=$(mktemp -d); trap 'rm -rf "$out"' EXIT; fi
+if [ $# -ge 3 ]; then mkdir -p "$3"; out=$(cd "$3" && pwd); else out=$(mktemp -d); trap 'rm -rf "$out"' EXIT; fi
 
 runs() {  # task, demos, algs, rollouts: one line per run
   for alg in $(echo "$3" | tr , ' '); do
@@ -34,7 +35,8 @@ total=$(wc -l <"$out/plan.txt")
 i=0
 while read -r task name args; do
   i=$((i + 1))
-  for side in old new; do
+  order="old new"; [ $((i % 2)) -eq 0 ] && order="new old"
+  for side in $order; do
     bin=$old; [ "$side" = new ] && bin=$new
     mkdir -p "$out/$side/$task"
     # shellcheck disable=SC2086
@@ -62,12 +64,15 @@ def drift(a, b):  # largest relative change of the final loss and of a test's me
 print("| task | runs | old: training s | new: training s | new / old | final loss, largest change | test mean, largest change |")
 print("|---|---|---|---|---|---|---|")
 tot = [0.0, 0.0]
+runs = 0
 for task in sorted({k[0] for k in old}):
     keys = sorted(k for k in old if k[0] == task and k in new)
+    if not keys:
+        continue
     to = sum(old[k]["timing_seconds"]["train"] for k in keys)
     tn = sum(new[k]["timing_seconds"]["train"] for k in keys)
     d = [drift(old[k], new[k]) for k in keys]
-    tot[0] += to; tot[1] += tn
+    tot[0] += to; tot[1] += tn; runs += len(keys)
     print(f"| {task} | {len(keys)} | {to:.1f} | {tn:.1f} | {tn / to:.2f}x | {max(x[0] for x in d):.1%} | {max(x[1] for x in d):.1%} |")
-print(f"| all | {len(old)} | {tot[0]:.1f} | {tot[1]:.1f} | {tot[1] / tot[0]:.2f}x | | |")
+print(f"| all | {runs} | {tot[0]:.1f} | {tot[1]:.1f} | {tot[1] / tot[0]:.2f}x | | |")
 EOF

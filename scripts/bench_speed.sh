@@ -21,14 +21,22 @@ trap 'rm -rf "$out"' EXIT
 i=1
 while [ "$i" -le "$rounds" ]; do
   echo "round $i/$rounds ..." >&2
-  "$bench" --benchmark_filter='train_step|quadrotor_train_step' --benchmark_repetitions=3 \
-    --benchmark_report_aggregates_only=true 2>/dev/null |
-    awk '/_median/ { name = $1; sub(/_median$/, "", name); t = $2; if ($3 == "us") t /= 1000; print name, t }' >>"$out/ours"
-  "$python" scripts/bench_reference.py | awk '{ print $1, $2 }' >>"$out/reference"
+  # (no pipefail in sh: each tool's output goes to a file and its status is checked)
+  "$bench" --benchmark_filter='^(train_step/(bc|stable_bc)|quadrotor_train_step)/' --benchmark_repetitions=3 \
+    --benchmark_report_aggregates_only=true >"$out/bench.txt" 2>"$out/bench.err" ||
+    { echo "bench_speed.sh: $bench failed:" >&2; cat "$out/bench.err" >&2; exit 1; }
+  "$python" scripts/bench_reference.py >"$out/reference.txt" ||
+    { echo "bench_speed.sh: scripts/bench_reference.py failed" >&2; exit 1; }
+  awk '/_median/ { name = $1; sub(/_median$/, "", name); t = $2
+                   if ($3 == "us") t /= 1000; else if ($3 == "ns") t /= 1e6; else if ($3 == "s") t *= 1000
+                   print name, t }' "$out/bench.txt" >>"$out/ours"
+  awk 'NF >= 2 { print $1, $2 }' "$out/reference.txt" >>"$out/reference"
+  [ -s "$out/ours" ] && [ -s "$out/reference" ] ||
+    { echo "bench_speed.sh: a benchmark printed no times (see $bench --benchmark_list_tests)" >&2; exit 1; }
   i=$((i + 1))
 done
 awk '
-  FNR == NR { if (!($1 in ref) || $2 < ref[$1]) ref[$1] = $2; next }
+  FILENAME == ARGV[1] { if (!($1 in ref) || $2 < ref[$1]) ref[$1] = $2; next }
   { if (!($1 in ours) || $2 < ours[$1]) ours[$1] = $2 }
   END {
     print "| step | reference (Python) | project | project / reference |"

@@ -31,6 +31,7 @@
 #include "stablebc/experiments/blas_kernels.h"
 #include "stablebc/experiments/code_version.h"
 #include "stablebc/experiments/data_plan.h"
+#include "stablebc/experiments/profile.h"
 #include "stablebc/experiments/summary_report.h"
 
 namespace stablebc::experiments {
@@ -515,6 +516,10 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   size_t done = 0, running = 0;
   std::exception_ptr failure;
   const auto start = Clock::now();
+  // The ETA weighs the runs by their estimated cost: the cheap amounts go
+  // first, so the time per run done so far would promise too much.
+  double estimate_left = 0, estimate_done = 0;
+  for (const auto& key : todo) estimate_left += estimated_run_seconds(task.name(), key.algorithm, key.demos);
   auto worker = [&] {
     torch::set_num_threads(1);  // one core per job: the runs are the parallelism
     while (true) {
@@ -531,7 +536,10 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         --running;
         ++done;
         const double elapsed = seconds_since(start);
-        const double eta = elapsed / static_cast<double>(done) * static_cast<double>(todo.size() - done);
+        const double cost = estimated_run_seconds(task.name(), todo[i].algorithm, todo[i].demos);
+        estimate_done += cost;
+        estimate_left = std::max(0.0, estimate_left - cost);
+        const double eta = elapsed / estimate_done * estimate_left;
         std::string metrics;
         for (const auto& [test, m] : record.tests) metrics += fmt::format(" t{} {:.2f}", test, m.mean);
         log << fmt::format("[reproduce] {}/{} done, {} running, {} left | {} elapsed, eta {} | {} "

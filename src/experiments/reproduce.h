@@ -98,7 +98,9 @@ uint64_t eval_seed(uint64_t base, int64_t rep);
 /// The order in which the runs left are trained: the smallest data amount
 /// first, so that an interrupted grid has whole data points (every algorithm
 /// and repetition of the cheap amounts) rather than a scatter; within one
-/// amount the costlier algorithms first, so the jobs end together.
+/// amount the costlier algorithms first, so its jobs end close together. The
+/// price: the costliest runs of a grid come last, so with more cores than runs
+/// left at the end some cores wait for the last large runs.
 void schedule_runs(std::vector<RunKey>& runs);
 
 /// Runs what is missing, then writes the summary. Returns every record.
