@@ -96,6 +96,13 @@ std::string counted(const std::vector<RunRecord>& records, std::string RunRecord
   return s.empty() ? "-" : s;
 }
 
+// The results of a task, or null when the folder has none.
+const TaskResults* find_task(const std::vector<TaskResults>& results, const std::string& name) {
+  const auto it = std::find_if(results.begin(), results.end(),
+                               [&](const TaskResults& t) { return t.task->name() == name; });
+  return it == results.end() ? nullptr : &*it;
+}
+
 struct Coverage {
   size_t done = 0, planned = 0;
 };
@@ -131,10 +138,9 @@ std::string profile_progress(const std::vector<TaskResults>& results) {
     Coverage all;
     std::string per_task;
     for (const auto& g : p.grids) {
-      const auto it = std::find_if(results.begin(), results.end(),
-                                   [&](const TaskResults& t) { return t.task->name() == g.task; });
       static const std::vector<RunRecord> none;
-      const auto c = grid_coverage(g, it == results.end() ? none : it->records);
+      const TaskResults* t = find_task(results, g.task);
+      const auto c = grid_coverage(g, t != nullptr ? t->records : none);
       all.done += c.done, all.planned += c.planned;
       per_task += fmt::format("{}{} {}/{}", per_task.empty() ? "" : ", ", g.task, c.done, c.planned);
     }
@@ -213,16 +219,15 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   const bool one_task = fs::exists(o.from + "/experiment.json");
   std::string claims_rows;
   for (const auto& claim : paper_claims()) {
-    const auto it = std::find_if(results.begin(), results.end(),
-                                 [&](const TaskResults& t) { return t.task->name() == claim.task; });
-    if (it == results.end()) {
+    const TaskResults* found = find_task(results, claim.task);
+    if (found == nullptr) {
       if (one_task) continue;
       ++out.claims, ++out.not_run;
       claims_rows += fmt::format("| {} | {} | {} | no results folder for this task yet | not run |\n", claim.task,
                                  claim.statement, claim.paper);
       continue;
     }
-    const auto check = check_claim(claim, *it->task, by_cell(it->records));
+    const auto check = check_claim(claim, *found->task, by_cell(found->records));
     ++out.claims;
     switch (check.outcome) {
       case Verdict::kHolds: ++out.holding; break;

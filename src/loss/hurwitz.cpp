@@ -32,9 +32,11 @@ bool certainly_hurwitz(const double* a, int64_t n) {
   // to each computed M_k runs a bound on its error, e (entrywise), so that a
   // coefficient or Routh entry is trusted only when it is far above its own
   // rounding, however badly the matrix is conditioned.
-  double b[kN * kN], abs_b[kN * kN], buffer_a[kN * kN], buffer_b[kN * kN], e[kN * kN], next_e[kN * kN];
+  double b[kN * kN], abs_b[kN * kN], buffer_a[kN * kN], buffer_b[kN * kN], error_a[kN * kN], error_b[kN * kN];
   double* m = buffer_a;
   double* next = buffer_b;
+  double* e = error_a;
+  double* next_e = error_b;
   for (int64_t i = 0; i < n * n; ++i) {
     b[i] = a[i] / scale;
     abs_b[i] = std::fabs(b[i]);
@@ -70,7 +72,7 @@ bool certainly_hurwitz(const double* a, int64_t n) {
     // A Hurwitz polynomial has positive coefficients.
     if (!(c[k] > kSafety * ec[k]) || !std::isfinite(c[k])) return false;
     std::swap(m, next);
-    for (int64_t i = 0; i < n * n; ++i) e[i] = next_e[i];
+    std::swap(e, next_e);
     for (int64_t i = 0; i < n; ++i) {
       m[i * n + i] += c[k];
       e[i * n + i] += ec[k] + kU * std::fabs(m[i * n + i]);
