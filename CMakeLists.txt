@@ -125,6 +125,8 @@ stablebc_add_library(experiments
     src/experiments/claims.cpp
     src/experiments/html_page.cpp
     src/experiments/paper_report.cpp
+    src/experiments/stability_table.cpp
+    src/experiments/stability_survey.cpp
     src/experiments/sweep.cpp
     src/experiments/profile.cpp
     src/experiments/code_version.cpp

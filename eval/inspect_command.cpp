@@ -1,6 +1,7 @@
 // `stablebc inspect`: local stability of an exported policy on a dataset: how
 // many rows have a stable A1 (continuous and discrete criteria), and the spread
-// of max Re eig(A1), the one-step spectral radius and ||A2||.
+// of max Re eig(A1), the one-step spectral radius and ||A2||. With --results:
+// every recorded run of a results folder, into its stability.csv.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <torch/types.h>
@@ -14,7 +15,10 @@
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 #include "stablebc/dynamics/dynamics.h"
+#include "stablebc/experiments/paper_report.h"
+#include "stablebc/experiments/stability_survey.h"
 #include "stablebc/tasks/task.h"
 #include "stablebc/training/stability_report.h"
 
@@ -22,11 +26,18 @@ namespace stablebc::cli {
 namespace {
 
 struct InspectArgs {
-  std::string policy, data, dynamics, json;
+  std::string policy, data, dynamics, json, results;
   double dt = 0;  // 0: the policy's task's control step (1 without a task)
 };
 
 void run_inspect(const InspectArgs& a) {
+  if (!a.results.empty()) {
+    if (!a.policy.empty() || !a.data.empty() || !a.json.empty() || !a.dynamics.empty() || a.dt > 0)
+      throw UsageError("inspect: --results takes no --policy, --data, --dynamics, --dt or --json");
+    for (const auto& folder : experiments::task_folders(a.results)) experiments::survey_stability(folder, std::cout);
+    return;
+  }
+  if (a.policy.empty() || a.data.empty()) throw UsageError("inspect: needs --policy and --data (or --results DIR)");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
   const auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
@@ -58,13 +69,17 @@ void run_inspect(const InspectArgs& a) {
 void add_inspect_command(CLI::App& app) {
   auto a = std::make_shared<InspectArgs>();
   auto* cmd = app.add_subcommand("inspect", "Local stability of a policy on a dataset");
-  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
-  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
+  cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)");
+  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)");
   cmd->add_option("--dynamics", a->dynamics, "Robot dynamics (default: the policy's)")
       ->check(CLI::IsMember({"single_integrator", "quadrotor"}));
   cmd->add_option("--dt", a->dt, "Control step of the discrete criterion (default: the policy's task's, else 1)")
       ->check(positive());
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)");
+  cmd->add_option("--results", a->results,
+                  "Instead: every recorded run of this results folder (a task's, or one of task folders) whose "
+                  "policy is here, on its repetition's BC demonstrations, into <task folder>/stability.csv; "
+                  "`report` shows it");
   cmd->callback([a] { run_inspect(*a); });
 }
 

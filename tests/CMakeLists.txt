@@ -30,6 +30,7 @@ add_executable(stablebc_tests
   test_settings.cpp
   test_algorithms.cpp
   test_stability_report.cpp
+  test_stability_survey.cpp
   test_sweep.cpp
   test_profile.cpp
   test_claims.cpp

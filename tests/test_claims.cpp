@@ -12,6 +12,7 @@
 #include "stablebc/experiments/claims.h"
 #include "stablebc/experiments/paper_report.h"
 #include "stablebc/experiments/run_record.h"
+#include "stablebc/experiments/stability_table.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/tasks/task.h"
 #include "tests/support/test_support.h"
@@ -70,6 +71,7 @@ TEST(Claims, BetterHoldsWhenEveryPairedTestFavoursTheAlgorithm) {
   EXPECT_EQ(c.verdict, "holds");
   EXPECT_EQ(c.parts, 3);
   EXPECT_EQ(c.held, 3);
+  EXPECT_TRUE(c.short_amounts.empty());
   EXPECT_NE(c.measured.find("5 demonstrations, test 1: Stable-BC"), std::string::npos) << c.measured;
   EXPECT_NE(c.measured.find("t(5)"), std::string::npos) << c.measured;
 }
@@ -78,6 +80,7 @@ TEST(Claims, PartlyAndReversedAreSaid) {
   const auto task = tasks::make_task("intersection");
   const auto part = check_claim(claim("intersection-bc-5"), *task, by_cell(intersection(2, 0)));
   EXPECT_EQ(part.verdict, "holds in part (2 of 3)");
+  EXPECT_EQ(part.short_amounts, std::vector<int64_t>({5}));
   const auto reversed = check_claim(claim("intersection-bc-5"), *task, by_cell(intersection(-2, -2)));
   EXPECT_EQ(reversed.verdict, "does not hold; the opposite is significant in 3 of 3");
   EXPECT_EQ(reversed.opposite, 3);
@@ -87,6 +90,7 @@ TEST(Claims, PartlyAndReversedAreSaid) {
   // Over every amount: 6 parts, so the evidence is summarised with the failures named.
   const auto all = check_claim(claim("intersection-bc"), *task, by_cell(intersection(2, 0)));
   EXPECT_EQ(all.verdict, "holds in part (4 of 6)");
+  EXPECT_EQ(all.short_amounts, std::vector<int64_t>({5, 20}));  // test 3 at each amount
   EXPECT_NE(all.measured.find("4 of 6 parts (amount, test) hold; not holding: 5 demonstrations, test 3"),
             std::string::npos)
       << all.measured;
@@ -227,6 +231,29 @@ TEST(PaperReport, FromRecordsAloneAndTheSameTwice) {
   const auto one_md = read(one.markdown_path);
   EXPECT_EQ(one_md.find("## Progress"), std::string::npos);
   EXPECT_EQ(one_md.find("| air_hockey |"), std::string::npos);
+}
+
+// A claim that falls short at some amounts is shown with the stability
+// survey's numbers of its two algorithms there; without a survey, no such section.
+TEST(PaperReport, ShortClaimsAreShownBesideTheStabilitySurvey) {
+  TempDir dir;
+  write_folder(dir.file("intersection"), "intersection", intersection(2, 0));
+  std::ostringstream log;
+  const auto plain = write_report({dir.path(), ""}, log);
+  EXPECT_EQ(read(plain.markdown_path).find("falls short"), std::string::npos);
+  std::vector<StabilityRow> survey;
+  for (int64_t rep = 0; rep < 6; ++rep) {
+    survey.push_back({{"bc", 5, rep}, 0, 40, rep % 2 ? 0.5 : 0.7, 0.5, -0.1, 0, 0});
+    survey.push_back({{"stable_bc", 5, rep}, 0, 40, 1.0, 1.0, -0.05, 0, 0});
+  }
+  write_stability_csv(dir.file("intersection/stability.csv"), survey);
+  const auto md = read(write_report({dir.path(), ""}, log).markdown_path);
+  EXPECT_NE(md.find("### Where a claim falls short, beside the stability survey"), std::string::npos) << md;
+  EXPECT_NE(md.find("(holds in part (4 of 6)): at 5: Stable-BC 100.0% stable rows, median max Re eig(A1) -0.050 vs "
+                    "BC 60.0% stable rows, median max Re eig(A1) -0.100; 20: Stable-BC not surveyed vs BC not surveyed"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("### intersection: local stability at the expert's states"), std::string::npos);
 }
 
 TEST(PaperReport, BadFoldersAreNamed) {

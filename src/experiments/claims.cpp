@@ -150,6 +150,7 @@ void paired_parts(const Claim& claim, const tasks::Task& task, const Cells& cell
                                     r.df, r.t, format_p(r.p));
       lines.push_back(line);
       if (!holds) failing.push_back(line);
+      if (!holds && (check.short_amounts.empty() || check.short_amounts.back() != d)) check.short_amounts.push_back(d);
     }
 }
 

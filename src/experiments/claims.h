@@ -66,6 +66,7 @@ struct ClaimCheck {
   int opposite = 0;            ///< parts significant in the other direction
   int direction = 0;           ///< parts whose means lie in the claimed direction
   std::vector<int64_t> missing;  ///< amounts the claim names that have no runs
+  std::vector<int64_t> short_amounts;  ///< paired claims: amounts with a part that does not hold
 };
 
 /// Checks `claim` on the cells of its task's records.

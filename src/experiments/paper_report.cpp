@@ -22,6 +22,7 @@
 #include "stablebc/experiments/html_page.h"
 #include "stablebc/experiments/profile.h"
 #include "stablebc/experiments/run_record.h"
+#include "stablebc/experiments/stability_table.h"
 #include "stablebc/experiments/summary_report.h"
 #include "stablebc/stats/summary.h"
 
@@ -54,34 +55,15 @@ TaskResults read_task_folder(const std::string& folder) {
   return r;
 }
 
-// DIR itself if it is one task's folder, else its task folders in the
-// paper's order of tasks, then any others by name.
 std::vector<TaskResults> read_results(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw InputError(dir + ": no such folder (report --from takes a results folder)");
   std::vector<TaskResults> out;
-  if (fs::exists(dir + "/experiment.json")) {
-    out.push_back(read_task_folder(dir));
-    return out;
-  }
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_directory() && fs::exists(e.path() / "experiment.json")) names.push_back(e.path().filename().string());
-  std::vector<std::string> order;
-  for (const auto& g : find_profile("paper").grids) order.push_back(g.task);
-  auto rank = [&](const std::string& n) {
-    return std::make_pair(std::find(order.begin(), order.end(), n) - order.begin(), n);
-  };
-  std::sort(names.begin(), names.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-  for (const auto& n : names) {
-    out.push_back(read_task_folder(dir + "/" + n));
+  for (const auto& folder : task_folders(dir)) {
+    out.push_back(read_task_folder(folder));
     for (size_t i = 0; i + 1 < out.size(); ++i)
       if (out[i].task->name() == out.back().task->name())
         throw InputError(fmt::format("{} and {} both hold results of task '{}'; report on one of them at a time",
                                      out[i].folder, out.back().folder, out.back().task->name()));
   }
-  if (out.empty())
-    throw InputError(dir + ": no results here (expected " + dir +
-                     "/<task>/experiment.json; make them with `stablebc reproduce --all` or `reproduce --task`)");
   return out;
 }
 
@@ -205,7 +187,57 @@ std::string against_paper(const TaskResults& t, const std::vector<SummaryRow>& r
          "|---|---|---|---|---|---|---|\n" + table;
 }
 
+// Beside each paired claim that falls short somewhere, what the stability
+// survey says about its two algorithms at those amounts.
+std::string short_claims_beside_survey(const std::vector<std::pair<Claim, ClaimCheck>>& checks,
+                                       const std::map<std::string, std::vector<StabilityRow>>& surveys) {
+  std::string md;
+  for (const auto& [claim, check] : checks) {
+    const auto survey = surveys.find(claim.task);
+    if (survey == surveys.end() || check.short_amounts.empty()) continue;
+    std::string parts;
+    for (auto d : check.short_amounts) {
+      auto of = [&](const std::string& alg) {
+        std::vector<double> share, median;
+        for (const auto& r : survey->second)
+          if (r.key.algorithm == alg && r.key.demos == d)
+            share.push_back(100 * r.stable_fraction), median.push_back(r.max_real_eig_median);
+        const std::string& name = algorithms::find_algorithm(alg).label;
+        return share.empty() ? name + " not surveyed"
+                             : fmt::format("{} {:.1f}% stable rows, median max Re eig(A1) {:.3f}", name,
+                                           stats::mean(share), stats::mean(median));
+      };
+      parts += fmt::format("{}{}: {} vs {}", parts.empty() ? "" : "; ", d, of(claim.algorithm), of(claim.baseline));
+    }
+    md += fmt::format("- {}, \"{}\" ({}): at {}\n", claim.task, claim.statement, check.verdict, parts);
+  }
+  if (md.empty()) return "";
+  return "\n### Where a claim falls short, beside the stability survey\n\n"
+         "For each claim comparing two algorithms, the amounts where one of its parts does not hold, and how "
+         "locally stable the two algorithms' policies are there at the expert's states (means over repetitions; "
+         "the task's stability table below):\n\n" + md;
+}
+
 }  // namespace
+
+std::vector<std::string> task_folders(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir + ": no such folder (expected a results folder)");
+  if (fs::exists(dir + "/experiment.json")) return {dir};
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory() && fs::exists(e.path() / "experiment.json")) names.push_back(e.path().filename().string());
+  std::vector<std::string> order;
+  for (const auto& g : find_profile("paper").grids) order.push_back(g.task);
+  auto rank = [&](const std::string& n) {
+    return std::make_pair(std::find(order.begin(), order.end(), n) - order.begin(), n);
+  };
+  std::sort(names.begin(), names.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+  if (names.empty())
+    throw InputError(dir + ": no results here (expected " + dir +
+                     "/<task>/experiment.json; make them with `stablebc reproduce --all` or `reproduce --task`)");
+  for (auto& n : names) n = dir + "/" + n;
+  return names;
+}
 
 ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   const auto results = read_results(o.from);
@@ -217,6 +249,10 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   // The claims in the paper's order: a task's folder only, or every claim of
   // a folder of task folders (a task not started yet: its claims not run).
   const bool one_task = fs::exists(o.from + "/experiment.json");
+  std::map<std::string, std::vector<StabilityRow>> surveys;  // task -> its stability.csv, where there is one
+  for (const auto& t : results)
+    if (fs::exists(t.folder + "/stability.csv")) surveys[t.task->name()] = read_stability_csv(t.folder + "/stability.csv");
+  std::vector<std::pair<Claim, ClaimCheck>> checks;
   std::string claims_rows;
   for (const auto& claim : paper_claims()) {
     const TaskResults* found = find_task(results, claim.task);
@@ -228,6 +264,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
       continue;
     }
     const auto check = check_claim(claim, *found->task, by_cell(found->records));
+    checks.emplace_back(claim, check);
     ++out.claims;
     switch (check.outcome) {
       case Verdict::kHolds: ++out.holding; break;
@@ -260,16 +297,24 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
     sections += fmt::format("\n![{}: mean +- SEM against {}]({})\n\n", t.task->name(), t.task->data_unit(), png);
     sections += demote_headings(summary_markdown(*t.task, rows, t.records));
     if (!curve.empty()) sections += against_paper(t, rows, curve);
+    if (surveys.count(t.task->name())) {
+      const std::string figure = "figures/" + t.task->name() + "_stability.png";
+      plot_stability(*t.task, surveys.at(t.task->name()), o.from + "/" + figure);
+      sections += stability_markdown(*t.task, surveys.at(t.task->name()), figure);
+    }
     log << fmt::format("[report] {}: {} records\n", t.task->name(), t.records.size());
   }
 
   std::string md = "# Stable-BC reproduction: the paper's claims against these runs\n\n";
-  md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here and nothing else; "
+  md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here{} and nothing else; "
                     "the same records give the same report. Statistics: mean +- SEM over repetitions, two-sided "
                     "paired t-tests over repetitions (the algorithms of a repetition share data, initial weights and "
                     "test starts), and for air hockey the paper's repeated-measures ANOVA with the repetitions "
                     "(players) as subjects; a claim holds where its tests reach p < 0.05 in its direction.\n\n",
-                    out.records, out.tasks);
+                    out.records, out.tasks,
+                    !surveys.empty() ? fmt::format(" (and {} stability survey{}, stability.csv)", surveys.size(),
+                                                  surveys.size() > 1 ? "s" : "")
+                                : "");
   if (!one_task) md += "## Progress\n\n" + profile_progress(results) + "\n";
   md += "## Claims\n\n";
   md += fmt::format("- {} claims checked: {} hold, {} hold where run (some of their amounts not run), {} hold in "
@@ -280,6 +325,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
         "\"does not hold\" means the opposite is significant (or, for \"do not differ\", every test differs)\n\n";
   if (!claims_rows.empty())
     md += "| task | claim | the paper reports | measured here | verdict |\n|---|---|---|---|---|\n" + claims_rows;
+  md += short_claims_beside_survey(checks, surveys);
   md += "\n## Cost\n\n";
   md += fmt::format("- CPU time of all recorded runs: {} (each run on one core; the longest {})\n",
                     format_duration(cpu), format_duration(longest));

@@ -1,16 +1,18 @@
 #pragma once
 /// \file
-/// The paper as a whole, from run records alone: `stablebc report --from DIR`
+/// The paper as a whole, from run records (and stability surveys) alone: `stablebc report --from DIR`
 /// reads every task folder of DIR (`DIR/<task>/experiment.json` and its
 /// records; or DIR itself if it is one task's folder) and writes
 /// DIR/report.md and DIR/report.html (one self-contained page) with the
 /// claims table (experiments/claims.h), per task the configuration, coverage
 /// of each profile, code versions, CPU time, the summary table with its tests,
-/// the figure (`DIR/figures/<task>.png`) and, where the paper published a
+/// the figure (`DIR/figures/<task>.png`), the stability survey where the folder
+/// has one (experiments/stability_survey.h) and, where the paper published a
 /// curve, how far the runs are from it. The same records give the same files.
 #include <cstddef>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace stablebc::experiments {
 
@@ -24,6 +26,12 @@ struct ReportResult {
   size_t tasks = 0, records = 0;
   size_t claims = 0, holding = 0, holding_where_run = 0, partly = 0, not_shown = 0, failing = 0, not_run = 0;
 };
+
+/// The task folders of a results folder: DIR itself if it is one task's
+/// folder (DIR/experiment.json), else its sub-folders that are, in the
+/// paper's order of tasks and then by name. InputError naming DIR when it is
+/// not a folder or holds no task folder.
+std::vector<std::string> task_folders(const std::string& dir);
 
 /// InputError naming the folder when it holds no results, or the file of a
 /// bad record or marker.

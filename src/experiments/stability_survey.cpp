@@ -1,0 +1,95 @@
+#include "stablebc/experiments/stability_survey.h"
+
+#include <fmt/format.h>
+#include <torch/types.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <ostream>
+
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/dynamics/dynamics.h"
+#include "stablebc/experiments/data_plan.h"
+#include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/run_record.h"
+#include "stablebc/experiments/stability_table.h"
+#include "stablebc/models/torchscript_export.h"
+#include "stablebc/training/stability_report.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+
+SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
+  const std::string marker = folder + "/experiment.json";
+  if (!fs::exists(marker)) throw InputError(marker + ": cannot open (inspect --results takes a results folder)");
+  ReproduceOptions o;
+  const std::string name = apply_reproduce_settings(o, read_text_file(marker), marker);
+  if (name.empty()) throw InputError(marker + ": names no task");
+  const auto task = tasks::make_task(name);
+  o.out_dir = folder;
+  if (o.algorithms.empty()) o.algorithms = task->default_algorithms();
+  // The states every algorithm of a repetition is judged on: BC's data, the
+  // expert's demonstrations (or the task's first algorithm's, without BC).
+  const auto& all = task->algorithms();
+  const std::string baseline = std::find(all.begin(), all.end(), "bc") != all.end() ? "bc" : all.front();
+  const auto plan = make_data_plan(*task, task->algorithm(baseline), o.demos, o.seed, o.epochs, o.subject_draw);
+
+  SurveyResult result;
+  result.csv_path = folder + "/stability.csv";
+  std::map<std::string, StabilityRow> kept;
+  if (fs::exists(result.csv_path))
+    for (auto& r : read_stability_csv(result.csv_path)) kept[r.key.id()] = r;
+
+  const auto records = load_records(folder, task->name());
+  std::mutex log_mutex;
+  DataStore store(folder, log, log_mutex);
+  std::vector<StabilityRow> rows;
+  auto save = [&] { write_stability_csv(result.csv_path, rows); };
+  size_t since_save = 0;
+  for (size_t i = 0; i < records.size(); ++i) {
+    const auto& rec = records[i];
+    const auto it = kept.find(rec.key.id());
+    if (it != kept.end() && it->second.final_loss == rec.final_loss) {
+      rows.push_back(it->second);
+      ++result.kept;
+      continue;
+    }
+    const std::string policy_path = fmt::format("{}/runs/{}/policy.pt", folder, rec.key.id());
+    if (!fs::exists(policy_path)) {
+      ++result.without_policy;
+      continue;
+    }
+    models::ExportedPolicy policy(policy_path);
+    const auto data = plan->data(rec.key, store).demos;
+    policy.expect_dimensions(data.nx(), data.ny(), data.u.size(1));
+    auto config = task->train_config(rec.key.algorithm);
+    training::apply_config_json(config, o.training, marker);
+    const auto dyn = dynamics::make_dynamics(policy.info().dynamics, data.nx());
+    const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
+    const auto report = training::stability_report(fn, *dyn, data, config.trainer.loss.eigen.dt);
+    StabilityRow row;
+    row.key = rec.key;
+    row.final_loss = rec.final_loss;
+    row.rows = report.rows;
+    row.stable_fraction = report.stable_fraction;
+    row.discrete_stable_fraction = report.discrete_stable_fraction;
+    row.max_real_eig_median = report.max_real_eig.p50;
+    row.max_real_eig_p90 = report.max_real_eig.p90;
+    row.a2_norm_median = report.a2_norm.p50;
+    rows.push_back(row);
+    ++result.inspected;
+    log << fmt::format("[inspect] {} {}/{} {}: {:.1f}% stable rows, median max Re eig(A1) {:.4f}\n", task->name(),
+                       i + 1, records.size(), rec.key.id(), 100 * row.stable_fraction, row.max_real_eig_median);
+    log.flush();
+    if (++since_save == 20) save(), since_save = 0;  // an interrupted survey keeps what it did
+  }
+  save();
+  log << fmt::format("[inspect] {}: {} runs inspected, {} kept (unchanged since the last survey), {} without a policy here; wrote {}\n",
+                     task->name(), result.inspected, result.kept, result.without_policy, result.csv_path);
+  return result;
+}
+
+}  // namespace stablebc::experiments

@@ -1,0 +1,186 @@
+#include "stablebc/experiments/stability_table.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/plot/gnuplot.h"
+#include "stablebc/stats/summary.h"
+#include "stablebc/tasks/task.h"
+
+namespace stablebc::experiments {
+namespace {
+
+constexpr const char* kHeader =
+    "algorithm,demos,rep,final_loss,rows,stable_fraction,discrete_stable_fraction,max_real_eig_median,"
+    "max_real_eig_p90,a2_norm_median";
+constexpr int kColumns = 10;
+
+bool before(const StabilityRow& a, const StabilityRow& b) {
+  return std::tie(a.key.algorithm, a.key.demos, a.key.rep) < std::tie(b.key.algorithm, b.key.demos, b.key.rep);
+}
+
+}  // namespace
+
+void write_stability_csv(const std::string& path, std::vector<StabilityRow> rows) {
+  std::sort(rows.begin(), rows.end(), before);
+  std::string s = std::string(kHeader) + "\n";
+  for (const auto& r : rows)
+    s += fmt::format("{},{},{},{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.key.algorithm, r.key.demos,
+                     r.key.rep, r.final_loss, r.rows, r.stable_fraction, r.discrete_stable_fraction,
+                     r.max_real_eig_median, r.max_real_eig_p90, r.a2_norm_median);
+  write_text_atomically(path, s);
+}
+
+std::vector<StabilityRow> read_stability_csv(const std::string& path) {
+  std::istringstream in(read_text_file(path));
+  std::string line;
+  if (!std::getline(in, line) || line != kHeader)
+    throw_input_error(path, 1, 0, std::string("expected the header ") + kHeader);
+  std::vector<StabilityRow> rows;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    if (static_cast<int>(fields.size()) != kColumns)
+      throw_input_error(path, number, 0, fmt::format("expected {} columns, found {}", kColumns, fields.size()));
+    double v[kColumns - 1];
+    for (int k = 1; k < kColumns; ++k) {
+      const auto& f = fields[static_cast<size_t>(k)];
+      char* end = nullptr;
+      v[k - 1] = std::strtod(f.c_str(), &end);
+      if (f.empty() || *end != '\0' || !std::isfinite(v[k - 1]))
+        throw_input_error(path, number, 0, "'" + f + "' is not a finite number");
+    }
+    StabilityRow r;
+    r.key = {fields[0], static_cast<int64_t>(v[0]), static_cast<int64_t>(v[1])};
+    r.final_loss = v[2];
+    r.rows = static_cast<int64_t>(v[3]);
+    r.stable_fraction = v[4];
+    r.discrete_stable_fraction = v[5];
+    r.max_real_eig_median = v[6];
+    r.max_real_eig_p90 = v[7];
+    r.a2_norm_median = v[8];
+    if (r.key.algorithm.empty() || r.key.demos <= 0 || r.key.rep < 0 || r.rows <= 0)
+      throw_input_error(path, number, 0, "needs an algorithm, demos > 0, rep >= 0 and rows > 0");
+    for (double f : {r.stable_fraction, r.discrete_stable_fraction})
+      if (f < 0 || f > 1) throw_input_error(path, number, 0, fmt::format("fraction {} is outside [0, 1]", f));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+namespace {
+
+// Mean and SEM over repetitions of the two quantities, per (algorithm, amount),
+// algorithms in the task's order.
+struct CellStats {
+  std::string algorithm;
+  int64_t demos = 0;
+  size_t runs = 0;
+  double share = 0, share_sem = 0, median = 0, median_sem = 0;  // share in percent
+};
+
+std::vector<CellStats> cell_stats(const tasks::Task& task, const std::vector<StabilityRow>& rows) {
+  std::map<std::pair<std::string, int64_t>, std::vector<const StabilityRow*>> cells;
+  for (const auto& r : rows) cells[{r.key.algorithm, r.key.demos}].push_back(&r);
+  std::vector<CellStats> out;
+  for (const auto& a : task.algorithms())
+    for (const auto& [cell, runs] : cells) {
+      if (cell.first != a) continue;
+      std::vector<double> share, median;
+      for (const auto* r : runs) share.push_back(100 * r->stable_fraction), median.push_back(r->max_real_eig_median);
+      out.push_back({a, cell.second, runs.size(), stats::mean(share), stats::sem(share), stats::mean(median),
+                     stats::sem(median)});
+    }
+  return out;
+}
+
+}  // namespace
+
+std::string stability_markdown(const tasks::Task& task, const std::vector<StabilityRow>& rows,
+                               const std::string& figure) {
+  std::string table;
+  for (const auto& c : cell_stats(task, rows))
+    table += fmt::format("| {} | {} | {:.1f} +- {:.1f} | {:.3f} +- {:.3f} | {} |\n",
+                         algorithms::find_algorithm(c.algorithm).label, c.demos, c.share, c.share_sem, c.median,
+                         c.median_sem, c.runs);
+  if (table.empty()) return "";
+  return fmt::format(
+      "\n### {}: local stability at the expert's states\n\n"
+      "From stability.csv (`stablebc inspect --results`): every policy's closed-loop A1 = df/dx + df/du dpi/dx on "
+      "the demonstrations its repetition drew for BC, so the algorithms of a repetition are compared on the same "
+      "states. Mean +- SEM over repetitions of the share of rows where every eigenvalue of A1 has a negative real "
+      "part, and of the median over rows of max Re eig(A1) (negative: the policy pulls the robot back there).\n\n"
+      "{}| algorithm | {} | stable rows (%) | median max Re eig(A1) | runs |\n|---|---|---|---|---|\n{}",
+      task.name(), figure.empty() ? "" : fmt::format("![{}: local stability against {}]({})\n\n", task.name(), task.data_unit(), figure),
+      task.data_unit(), table);
+}
+
+void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& rows, const std::string& png_path) {
+  const auto cells = cell_stats(task, rows);
+  if (cells.empty()) return;
+  std::vector<std::string> algs;
+  std::set<int64_t> demos;
+  for (const auto& c : cells) {
+    if (std::find(algs.begin(), algs.end(), c.algorithm) == algs.end()) algs.push_back(c.algorithm);
+    demos.insert(c.demos);
+  }
+  const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};  // as plot_summary
+  std::string cmds;
+  for (size_t a = 0; a < algs.size(); ++a) {
+    std::string block;
+    for (const auto& c : cells)
+      if (c.algorithm == algs[a])
+        block += fmt::format("{} {} {} {} {}\n", c.demos, c.share, c.share_sem, c.median, c.median_sem);
+    cmds += plot::datablock(fmt::format("a{}", a), block);
+  }
+  std::string xtics;
+  for (int64_t d : demos) xtics += (xtics.empty() ? "" : ", ") + std::to_string(d);
+  cmds += fmt::format("set multiplot layout 1,2 title {}\n",
+                      plot::quoted(fmt::format("{}: local stability at the expert's states against {} (mean, SEM band "
+                                               "over repetitions)", task.name(), task.data_unit())));
+  cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset xlabel {}\nset xrange [{}:{}]\n"
+                      "set style fill transparent solid 0.2 noborder\n",
+                      xtics, plot::quoted(task.data_unit()), static_cast<double>(*demos.begin()) * 0.85,
+                      static_cast<double>(*demos.rbegin()) * 1.15);
+  const struct {
+    const char* title;
+    const char* ylabel;
+    int column;
+    const char* extra;
+  } panels[] = {{"rows whose A1 has every eigenvalue in the left half-plane", "stable rows (%)", 2,
+                 "set yrange [0:105]\nset key bottom left\n"},
+                {"median over rows of max Re eig(A1)", "median max Re eig(A1) (below 0: stable)", 4,
+                 "set autoscale y\nset key bottom right\n"}};
+  for (const auto& p : panels) {
+    cmds += fmt::format("{}set title {}\nset ylabel {}\nplot ", p.extra, plot::quoted(p.title), plot::quoted(p.ylabel));
+    std::string series;
+    for (size_t a = 0; a < algs.size(); ++a) {
+      const char* c = colors[a % 6];
+      series += fmt::format("$a{} using 1:(${}-${}):(${}+${}) with filledcurves lc rgb '{}' notitle, "
+                            "$a{} using 1:{} with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
+                            a, p.column, p.column + 1, p.column, p.column + 1, c, a, p.column, c,
+                            plot::quoted(algorithms::find_algorithm(algs[a]).label));
+    }
+    if (p.column == 4) series += "0 with lines lc rgb 'black' dt 3 notitle, ";
+    series.resize(series.size() - 2);
+    cmds += series + "\n";
+  }
+  cmds += "unset multiplot\n";
+  plot::render_png(png_path, cmds, 1100, 440);
+}
+
+}  // namespace stablebc::experiments
