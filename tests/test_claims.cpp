@@ -171,10 +171,13 @@ TEST(Claims, ImprovesComparesTheSmallestAndLargestAmounts) {
             "holds in part (2 of 3); the opposite is significant in 1 of 3");
 }
 
-void write_folder(const std::string& dir, const std::string& task, const std::vector<RunRecord>& records) {
+// A task folder with the profiles' settings (`epochs` 0), or others.
+void write_folder(const std::string& dir, const std::string& task, const std::vector<RunRecord>& records,
+                  int epochs = 0) {
   fs::create_directories(dir);
   stablebc::testing::write_file(dir + "/experiment.json",
-                                "{\"task\": \"" + task + "\", \"seed\": 0, \"rollouts\": 100, \"epochs\": 0}\n");
+                                fmt::format("{{\"task\": \"{}\", \"seed\": 0, \"rollouts\": {}, \"epochs\": {}}}\n",
+                                            task, tasks::make_task(task)->default_rollouts(), epochs));
   for (const auto& r : records) {
     fs::create_directories(dir + "/runs/" + r.key.algorithm);
     save_record(r, dir + "/runs/" + r.key.id() + ".json");
@@ -254,6 +257,23 @@ TEST(PaperReport, ShortClaimsAreShownBesideTheStabilitySurvey) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("### intersection: local stability at the expert's states"), std::string::npos);
+}
+
+// Records of a folder made with other settings than the profiles' are no
+// runs of a profile, however their keys match.
+TEST(PaperReport, AFolderWithOtherSettingsCountsForNoProfile) {
+  TempDir dir;
+  write_folder(dir.file("intersection"), "intersection", intersection(2, 2), /*epochs=*/3);
+  std::ostringstream log;
+  const auto md = read(write_report({dir.path(), ""}, log).markdown_path);
+  EXPECT_NE(md.find("- profile paper: 0 of 660 runs recorded (intersection 0/320 (its folder has other settings), "),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- profiles covered: quick 0/24, paper 0/320 (this folder's settings are not the profiles': "
+                    "epochs 3)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| holds |"), std::string::npos);  // its claims are still checked
 }
 
 TEST(PaperReport, BadFoldersAreNamed) {

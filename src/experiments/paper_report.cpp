@@ -21,6 +21,7 @@
 #include "stablebc/experiments/claims.h"
 #include "stablebc/experiments/html_page.h"
 #include "stablebc/experiments/profile.h"
+#include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/experiments/stability_table.h"
 #include "stablebc/experiments/summary_report.h"
@@ -100,15 +101,33 @@ Coverage grid_coverage(const TaskGrid& g, const std::vector<RunRecord>& records)
   return c;
 }
 
+// How a folder's settings differ from those the profiles run with (the
+// task's own epochs, rollouts and training settings, the default subject
+// draw; any base seed): empty when they do not, else e.g. "epochs 3,
+// rollouts 2". Its records are then no runs of a profile, whatever their keys.
+// A key the marker lacks (older folders) is taken as the default.
+std::string off_profile(const TaskResults& t) {
+  ReproduceOptions defaults;
+  defaults.rollouts = t.task->default_rollouts();
+  const auto want = nlohmann::json::parse(reproduce_settings_json(t.task->name(), defaults));
+  std::string s;
+  for (const char* key : {"epochs", "rollouts", "training", "subject_draw"})
+    if (t.settings.contains(key) && t.settings.at(key) != want.at(key))
+      s += fmt::format("{}{} {}", s.empty() ? "" : ", ", key, t.settings.at(key).dump());
+  return s;
+}
+
 // "quick 66/66, paper 66/660": how much of each profile's grid of the task has records.
-std::string coverage(const std::string& task, const std::vector<RunRecord>& records) {
+std::string coverage(const TaskResults& t) {
+  const auto off = off_profile(t);
   std::string s;
   for (const auto& p : profiles())
     for (const auto& g : p.grids) {
-      if (g.task != task) continue;
-      const auto c = grid_coverage(g, records);
+      if (g.task != t.task->name()) continue;
+      const auto c = grid_coverage(g, off.empty() ? t.records : std::vector<RunRecord>{});
       s += fmt::format("{}{} {}/{}", s.empty() ? "" : ", ", p.name, c.done, c.planned);
     }
+  if (!off.empty()) s += " (this folder's settings are not the profiles': " + off + ")";
   return s.empty() ? "-" : s;
 }
 
@@ -122,9 +141,11 @@ std::string profile_progress(const std::vector<TaskResults>& results) {
     for (const auto& g : p.grids) {
       static const std::vector<RunRecord> none;
       const TaskResults* t = find_task(results, g.task);
-      const auto c = grid_coverage(g, t != nullptr ? t->records : none);
+      const bool other_settings = t != nullptr && !off_profile(*t).empty();
+      const auto c = grid_coverage(g, t != nullptr && !other_settings ? t->records : none);
       all.done += c.done, all.planned += c.planned;
-      per_task += fmt::format("{}{} {}/{}", per_task.empty() ? "" : ", ", g.task, c.done, c.planned);
+      per_task += fmt::format("{}{} {}/{}{}", per_task.empty() ? "" : ", ", g.task, c.done, c.planned,
+                              other_settings ? " (its folder has other settings)" : "");
     }
     s += fmt::format("- profile {}: {} of {} runs recorded{} ({})\n", p.name, all.done, all.planned,
                      all.done == all.planned ? ", complete" : "", per_task);
@@ -152,7 +173,7 @@ std::string configuration(const TaskResults& t) {
   std::string md;
   md += fmt::format("- records: {} ({} in the records: {}; algorithms: {})\n", t.records.size(),
                     t.task->data_unit(), amounts.empty() ? "-" : fmt::format("{}", fmt::join(amounts, ", ")), alg_list.empty() ? "-" : alg_list);
-  md += fmt::format("- profiles covered: {}\n", coverage(t.task->name(), t.records));
+  md += fmt::format("- profiles covered: {}\n", coverage(t));
   md += fmt::format("- base seed {}, evaluation rollouts per test {}, epochs {} (0: the task's default), training "
                     "settings over the defaults `{}`{}\n",
                     get("seed"), get("rollouts"), get("epochs"), s.contains("training") ? s.at("training").dump() : "{}",
