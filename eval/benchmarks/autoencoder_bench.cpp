@@ -7,8 +7,9 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include "stablebc/datasets/batching.h"
 #include "stablebc/models/autoencoder.h"
+#include "stablebc/models/initialization.h"
+#include "stablebc/training/autoencoder_training.h"
 #include "stablebc/training/fused_adam.h"
 
 namespace {
@@ -16,25 +17,17 @@ namespace {
 template <typename Optimizer>
 void autoencoder_epoch(benchmark::State& state) {
   torch::set_num_threads(1);
-  const int64_t n = state.range(0), batch = n / 10;
+  const int64_t n = state.range(0);
   stablebc::models::Autoencoder model(stablebc::models::AutoencoderOptions(441));
   model->reset_parameters(1);
-  // images like the task's: dark, one bright goal pixel each
+  // images like the task's: dark, one bright goal pixel each, drawn from a seeded generator
   auto pixels = torch::zeros({n, 441});
-  auto goal = torch::randint(0, 441, {n}, torch::kLong);
+  const auto goal = torch::randint(0, 441, {n}, stablebc::models::make_generator(5), torch::kLong);
   pixels.scatter_(1, goal.unsqueeze(1), 255.0);
   Optimizer optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
   int64_t epoch = 0;
-  for (auto _ : state) {
-    for (const auto& rows : stablebc::datasets::make_batches(stablebc::datasets::epoch_order(n, 3, ++epoch), batch)) {
-      auto idx = torch::tensor(rows, torch::kLong);
-      auto x = pixels.index_select(0, idx);
-      auto loss = torch::mse_loss(model->forward(x) / 255.0, x / 255.0);
-      model->zero_grad(/*set_to_none=*/true);
-      loss.backward();
-      optimizer.step();
-    }
-  }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(stablebc::training::autoencoder_epoch(model, optimizer, pixels, n / 10, 3, ++epoch));
 }
 
 }  // namespace

@@ -27,21 +27,7 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
   const auto start = std::chrono::steady_clock::now();
   model->train();
   for (int64_t epoch = 1; epoch <= o.epochs; ++epoch) {
-    double sum = 0;
-    const auto batches = datasets::make_batches(datasets::epoch_order(n, o.seed, epoch), batch);
-    for (const auto& rows : batches) {
-      auto idx = torch::from_blob(const_cast<int64_t*>(rows.data()), {static_cast<int64_t>(rows.size())},
-                                  torch::kLong);
-      auto x = pixels.index_select(0, idx);
-      // MSE on the network's scale (pixels / 255), as the reference trains it
-      auto loss = torch::mse_loss(model->forward(x) / model->options().pixel_scale(),
-                                  x / model->options().pixel_scale());
-      model->zero_grad(/*set_to_none=*/true);
-      loss.backward();
-      optimizer.step();
-      sum += loss.item<double>();
-    }
-    const double mean = sum / static_cast<double>(batches.size());
+    const double mean = autoencoder_epoch(model, optimizer, pixels, batch, o.seed, epoch);
     if (!std::isfinite(mean))
       throw TrainingDiverged(fmt::format("[{}] loss became non-finite at epoch {}", o.label, epoch));
     if (log && o.log_every > 0 && (epoch == 1 || epoch % o.log_every == 0 || epoch == o.epochs)) {
@@ -54,6 +40,24 @@ models::Autoencoder train_autoencoder(const torch::Tensor& pixels_in, const Auto
   }
   model->eval();
   return model;
+}
+
+double autoencoder_epoch(models::Autoencoder& model, torch::optim::Optimizer& optimizer, const torch::Tensor& pixels,
+                         int64_t batch, uint64_t seed, int64_t epoch) {
+  double sum = 0;
+  const auto batches = datasets::make_batches(datasets::epoch_order(pixels.size(0), seed, epoch), batch);
+  for (const auto& rows : batches) {
+    auto idx = torch::from_blob(const_cast<int64_t*>(rows.data()), {static_cast<int64_t>(rows.size())},
+                                torch::kLong);
+    auto x = pixels.index_select(0, idx);
+    // MSE on the network's scale (pixels / 255), as the reference trains it
+    auto loss = torch::mse_loss(model->forward(x) / model->options().pixel_scale(), x / model->options().pixel_scale());
+    model->zero_grad(/*set_to_none=*/true);
+    loss.backward();
+    optimizer.step();
+    sum += loss.item<double>();
+  }
+  return sum / static_cast<double>(batches.size());
 }
 
 AutoencoderReport evaluate_autoencoder(models::Autoencoder& model, const torch::Tensor& pixels_in) {

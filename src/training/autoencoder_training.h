@@ -11,6 +11,10 @@
 
 #include "stablebc/models/autoencoder.h"
 
+namespace torch::optim {
+class Optimizer;
+}
+
 namespace stablebc::training {
 
 struct AutoencoderTrainOptions {
@@ -32,5 +36,12 @@ struct AutoencoderReport {
 models::Autoencoder train_autoencoder(const torch::Tensor& pixels, const AutoencoderTrainOptions& options,
                                       std::ostream* log);
 AutoencoderReport evaluate_autoencoder(models::Autoencoder& model, const torch::Tensor& pixels);
+
+/// One epoch of train_autoencoder: every image once, in the order
+/// epoch_order(rows, seed, epoch) gives, `batch` at a time, each batch one
+/// optimiser step on the MSE at the network's scale. pixels [N, input]
+/// float32 (0..255). Returns the mean of the batches' losses.
+double autoencoder_epoch(models::Autoencoder& model, torch::optim::Optimizer& optimizer, const torch::Tensor& pixels,
+                         int64_t batch, uint64_t seed, int64_t epoch);
 
 }  // namespace stablebc::training
