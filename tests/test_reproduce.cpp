@@ -42,6 +42,29 @@ std::string read(const std::string& path) {
   return ss.str();
 }
 
+// A run whose training resumed from its checkpoint (here: killed after its
+// last epoch, before its record) counts the earlier process's training time.
+TEST(Reproduce, AResumedTrainingCountsTheTimeBeforeTheResume) {
+  TempDir dir;
+  const std::string out = dir.file("exp");
+  tasks::IntersectionTask task;
+  auto o = tiny(out);
+  o.algorithms = {"bc"};
+  o.reps = 1;
+  o.jobs = 1;
+  o.epochs = 1000;
+  std::ostringstream log;
+  reproduce(task, o, log);
+  const auto curve = read(out + "/runs/bc/demos2_rep0/loss_curve.csv");
+  const auto last = curve.substr(curve.rfind('\n', curve.size() - 2) + 1);
+  const double trained_before = std::stod(last.substr(last.rfind(',') + 1));
+  ASSERT_GT(trained_before, 0.0);
+  fs::remove(out + "/runs/bc/demos2_rep0.json");
+  const auto again = reproduce(task, o, log);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_GE(again[0].train_seconds, trained_before - 0.001);  // the curve keeps 3 decimals
+}
+
 TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   TempDir dir;
   const std::string out = dir.file("exp");

@@ -152,7 +152,9 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   const auto train_start = Clock::now();
   const auto data = task.training_data(key.algorithm, demos, r.train_seed);
   const auto trained = training::run_training(config, data, nullptr);
-  r.train_seconds = seconds_since(train_start);
+  // A training resumed from its checkpoint has run partly in an earlier
+  // process: its epochs' clock (cumulative over resumes) counts that part too.
+  r.train_seconds = std::max(seconds_since(train_start), trained.history.back().seconds);
   r.train_rows = data.size();
   r.final_loss = trained.history.back().total;
   r.config_json = record_config(trained.config_json, o.out_dir);
