@@ -56,5 +56,30 @@ TEST(StabilityReport, AnUnstableDirectionIsFoundAndReported) {
   EXPECT_NE(training::report_json(r).find("stable_fraction"), std::string::npos);
 }
 
+// A policy that answers in float32 (as an exported one does) on the
+// quadrotor's model-based dynamics: the report runs in double and gives what
+// the same policy in double gives, to float32 precision.
+TEST(StabilityReport, AFloatPolicyOnModelBasedDynamicsIsReported) {
+  const auto dyn = dynamics::make_dynamics("quadrotor", 6);
+  torch::manual_seed(3);
+  const int64_t n = 12;
+  std::vector<int64_t> episode(n, 0), t(n);
+  for (int64_t r = 0; r < n; ++r) t[r] = r;
+  const auto rows = datasets::make_dataset(torch::randn({n, 6}, torch::kFloat64) * 0.1,
+                                           torch::zeros({n, 0}, torch::kFloat64), torch::zeros({n, 3}, torch::kFloat64),
+                                           episode, t);
+  const auto k = torch::randn({3, 6}, torch::kFloat64);
+  const loss::PolicyFn in_double = [k](const torch::Tensor& s) { return torch::tanh(s.matmul(k.t())); };
+  const loss::PolicyFn in_float = [k](const torch::Tensor& s) {
+    return torch::tanh(s.to(torch::kFloat32).matmul(k.t().to(torch::kFloat32)));
+  };
+  const auto d = training::stability_report(in_double, *dyn, rows);
+  const auto f = training::stability_report(in_float, *dyn, rows);
+  EXPECT_EQ(f.rows, n);
+  EXPECT_EQ(f.stable_fraction, d.stable_fraction);
+  EXPECT_NEAR(f.max_real_eig.p50, d.max_real_eig.p50, 1e-5);
+  EXPECT_NEAR(f.max_real_eig.max, d.max_real_eig.max, 1e-5);
+}
+
 }  // namespace
 }  // namespace stablebc

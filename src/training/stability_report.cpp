@@ -41,7 +41,10 @@ StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::D
   TORCH_CHECK(data.size() > 0, "stability_report: no rows");
   TORCH_CHECK(dt > 0 && std::isfinite(dt), "stability_report: dt must be positive, got ", dt);
   const int64_t nx = data.nx(), ny = data.ny();
-  auto closed = loss::closed_loop_jacobian(policy, dyn, data.state().to(torch::kFloat64), nx,
+  // In double precision throughout: an exported policy answers in float32,
+  // which model-based dynamics (the quadrotor's) would not mix with double states.
+  const loss::PolicyFn in_double = [&policy](const torch::Tensor& s) { return policy(s).to(torch::kFloat64); };
+  auto closed = loss::closed_loop_jacobian(in_double, dyn, data.state().to(torch::kFloat64), nx,
                                            /*include_environment=*/false, /*create_graph=*/false);
   torch::NoGradGuard no_grad;
   auto j = closed.jacobian.to(torch::kFloat64);
