@@ -120,6 +120,7 @@ stablebc_add_library(experiments
     src/experiments/run_record.cpp
     src/experiments/data_plan.cpp
     src/experiments/reproduce.cpp
+    src/experiments/job_lists.cpp
     src/experiments/cells.cpp
     src/experiments/summary_report.cpp
     src/experiments/claims.cpp
