@@ -30,6 +30,7 @@ stablebc_add_library(core
     src/common/folder_lock.cpp
     datasets/dataset.cpp
     datasets/csv_format.cpp
+    datasets/csv_fields.cpp
     datasets/rows_json.cpp
     datasets/batching.cpp
     src/dynamics/single_integrator.cpp

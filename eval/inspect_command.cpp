@@ -77,7 +77,7 @@ void add_inspect_command(CLI::App& app) {
       ->check(positive());
   cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)");
   cmd->add_option("--results", a->results,
-                  "Instead: every recorded run of this results folder (a task's, or one of task folders) whose "
+                  "Instead: every recorded run of this results folder (a task's, or a folder of task folders) whose "
                   "policy is here, on its repetition's BC demonstrations, into <task folder>/stability.csv; "
                   "`report` shows it");
   cmd->callback([a] { run_inspect(*a); });

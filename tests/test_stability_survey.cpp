@@ -10,6 +10,7 @@
 #include "stablebc/dynamics/dynamics.h"
 #include "stablebc/experiments/paper_report.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/run_record.h"
 #include "stablebc/experiments/stability_survey.h"
 #include "stablebc/experiments/stability_table.h"
 #include "stablebc/models/torchscript_export.h"
@@ -53,11 +54,41 @@ TEST(StabilityTable, BadFilesNameTheFileAndLine) {
   write_file(f, std::string(kHeader) + "bc,5,0,0.1,40,0.5,0.5,-0.1,0.1\n");
   EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:2", "expected 10 columns, found 9");
   write_file(f, std::string(kHeader) + "bc,5,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\nbc,5,1,nan,40,0.5,0.5,-0.1,0.1,0.2\n");
-  EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:3", "'nan' is not a finite number");
+  EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:3: column 4", "'nan' is not finite");
+  write_file(f, std::string(kHeader) + "bc,2.5,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\n");
+  EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:2: column 2", "'2.5' is not an integer");
+  write_file(f, std::string(kHeader) + "bc,5,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\nbc,5,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\n");
+  EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:3", "a second row for run bc/demos5_rep0");
   write_file(f, std::string(kHeader) + "bc,5,0,0.1,40,1.5,0.5,-0.1,0.1,0.2\n");
   EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:2", "outside [0, 1]");
   write_file(f, std::string(kHeader) + "bc,0,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\n");
   EXPECT_THROW_WITH(read_stability_csv(f), InputError, "s.csv:2", "demos > 0");
+}
+
+TEST(StabilityTable, WindowsLineEndsAndAByteOrderMarkRead) {
+  TempDir dir;
+  std::string text = "\xEF\xBB\xBF" + std::string(kHeader) + "bc,5,0,0.1,40,0.5,0.5,-0.1,0.1,0.2\n";
+  for (size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 2)) text.insert(at, "\r");
+  write_file(dir.file("s.csv"), text);
+  const auto rows = read_stability_csv(dir.file("s.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].a2_norm_median, 0.2);
+}
+
+TEST(StabilityTable, OnlyRowsOfRecordedRunsWithTheirFinalLossAreCurrent) {
+  RunRecord same, retrained;
+  same.key = {"bc", 5, 0};
+  same.final_loss = 0.25;
+  retrained.key = {"bc", 5, 1};
+  retrained.final_loss = 0.5;
+  const std::vector<StabilityRow> rows = {{{"bc", 5, 0}, 0.25, 40, 0.5, 0.5, -0.1, 0, 0},
+                                          {{"bc", 5, 1}, 0.75, 40, 0.5, 0.5, -0.1, 0, 0},
+                                          {{"bc", 5, 2}, 0.25, 40, 0.5, 0.5, -0.1, 0, 0}};
+  size_t left_out = 0;
+  const auto current = current_rows(rows, {same, retrained}, &left_out);
+  ASSERT_EQ(current.size(), 1u);
+  EXPECT_EQ(current[0].key.id(), "bc/demos5_rep0");
+  EXPECT_EQ(left_out, 2u);
 }
 
 TEST(StabilityTable, MarkdownAveragesOverRepetitions) {
@@ -117,10 +148,9 @@ TEST(StabilitySurvey, InspectsEveryRunOnItsRepetitionsBcDataAndKeepsWhatIsDone) 
 
   auto stale = rows;
   stale[0].final_loss += 1;  // bc/demos2_rep0 "retrained"
-  write_stability_csv(out + "/stability.csv", stale);
-  fs::remove(out + "/runs/bc/demos2_rep1/policy.pt");
   stale[1].final_loss += 1;  // bc/demos2_rep1 retrained too, but its policy is gone
   write_stability_csv(out + "/stability.csv", stale);
+  fs::remove(out + "/runs/bc/demos2_rep1/policy.pt");
   const auto third = survey_stability(out, log);
   EXPECT_EQ(third.inspected, 1u);
   EXPECT_EQ(third.kept, 2u);
@@ -136,6 +166,14 @@ TEST(StabilitySurvey, InspectsEveryRunOnItsRepetitionsBcDataAndKeepsWhatIsDone) 
   EXPECT_NE(md.find("(and 1 stability survey, stability.csv)"), std::string::npos);
   EXPECT_NE(md.find("](figures/intersection_stability.png)"), std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/figures/intersection_stability.png"));
+  EXPECT_EQ(md.find("left out"), std::string::npos);
+  // A row the records no longer back is left out of the report, and counted.
+  auto changed = after;
+  changed[0].final_loss += 1;
+  write_stability_csv(out + "/stability.csv", changed);
+  write_report({out, ""}, log);
+  EXPECT_NE(read_text_file(out + "/report.md").find("Rows of intersection/stability.csv left out: 1 "),
+            std::string::npos);
 
   EXPECT_THROW_WITH(survey_stability(dir.file("nowhere"), log), InputError, "nowhere", "experiment.json");
 }

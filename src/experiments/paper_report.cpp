@@ -270,9 +270,15 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   // The claims in the paper's order: a task's folder only, or every claim of
   // a folder of task folders (a task not started yet: its claims not run).
   const bool one_task = fs::exists(o.from + "/experiment.json");
-  std::map<std::string, std::vector<StabilityRow>> surveys;  // task -> its stability.csv, where there is one
-  for (const auto& t : results)
-    if (fs::exists(t.folder + "/stability.csv")) surveys[t.task->name()] = read_stability_csv(t.folder + "/stability.csv");
+  // task -> the rows of its stability.csv that describe its records, where it has some
+  std::map<std::string, std::vector<StabilityRow>> surveys;
+  std::map<std::string, size_t> survey_left_out;
+  for (const auto& t : results) {
+    const std::string path = t.folder + "/stability.csv";
+    if (!fs::exists(path)) continue;
+    auto rows = current_rows(read_stability_csv(path), t.records, &survey_left_out[t.task->name()]);
+    if (!rows.empty()) surveys[t.task->name()] = std::move(rows);
+  }
   std::vector<std::pair<Claim, ClaimCheck>> checks;
   std::string claims_rows;
   for (const auto& claim : paper_claims()) {
@@ -323,6 +329,11 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
       plot_stability(*t.task, surveys.at(t.task->name()), o.from + "/" + figure);
       sections += stability_markdown(*t.task, surveys.at(t.task->name()), figure);
     }
+    if (survey_left_out[t.task->name()] > 0)
+      sections += fmt::format("\nRows of {}/stability.csv left out: {} (their run has no record, or was trained "
+                              "again since: another final loss; `stablebc inspect --results` brings the file up to "
+                              "date).\n",
+                              t.task->name(), survey_left_out[t.task->name()]);
     log << fmt::format("[report] {}: {} records\n", t.task->name(), t.records.size());
   }
 

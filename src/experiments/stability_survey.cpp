@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <ostream>
 
@@ -28,9 +29,12 @@ SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
   ReproduceOptions o;
   const std::string name = apply_reproduce_settings(o, read_text_file(marker), marker);
   if (name.empty()) throw InputError(marker + ": names no task");
-  const auto task = tasks::make_task(name);
-  o.out_dir = folder;
-  if (o.algorithms.empty()) o.algorithms = task->default_algorithms();
+  std::unique_ptr<tasks::Task> task;
+  try {
+    task = tasks::make_task(name);
+  } catch (const UsageError& e) {
+    throw InputError(marker + ": " + e.what());
+  }
   // The states every algorithm of a repetition is judged on: BC's data, the
   // expert's demonstrations (or the task's first algorithm's, without BC).
   const auto& all = task->algorithms();
@@ -39,24 +43,29 @@ SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
 
   SurveyResult result;
   result.csv_path = folder + "/stability.csv";
-  std::map<std::string, StabilityRow> kept;
+  // The file's rows not visited yet: an intermediate save keeps them, so an
+  // interrupted survey loses no row of an earlier one (whose policy may be gone).
+  std::map<std::string, StabilityRow> pending;
   if (fs::exists(result.csv_path))
-    for (auto& r : read_stability_csv(result.csv_path)) kept[r.key.id()] = r;
+    for (auto& r : read_stability_csv(result.csv_path)) pending[r.key.id()] = r;
 
   const auto records = load_records(folder, task->name());
   std::mutex log_mutex;
   DataStore store(folder, log, log_mutex);
   std::vector<StabilityRow> rows;
-  auto save = [&] { write_stability_csv(result.csv_path, rows); };
+  auto save_so_far = [&] {
+    auto all = rows;
+    for (const auto& [id, row] : pending) all.push_back(row);
+    write_stability_csv(result.csv_path, all);
+  };
   size_t since_save = 0;
   for (size_t i = 0; i < records.size(); ++i) {
     const auto& rec = records[i];
-    const auto it = kept.find(rec.key.id());
-    if (it != kept.end() && it->second.final_loss == rec.final_loss) {
-      rows.push_back(it->second);
-      ++result.kept;
-      continue;
-    }
+    const auto it = pending.find(rec.key.id());
+    const bool unchanged = it != pending.end() && it->second.final_loss == rec.final_loss;
+    if (unchanged) rows.push_back(it->second), ++result.kept;
+    if (it != pending.end()) pending.erase(it);  // kept, or stale: the run was trained again
+    if (unchanged) continue;
     const std::string policy_path = fmt::format("{}/runs/{}/policy.pt", folder, rec.key.id());
     if (!fs::exists(policy_path)) {
       ++result.without_policy;
@@ -84,9 +93,9 @@ SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
     log << fmt::format("[inspect] {} {}/{} {}: {:.1f}% stable rows, median max Re eig(A1) {:.4f}\n", task->name(),
                        i + 1, records.size(), rec.key.id(), 100 * row.stable_fraction, row.max_real_eig_median);
     log.flush();
-    if (++since_save == 20) save(), since_save = 0;  // an interrupted survey keeps what it did
+    if (++since_save == 20) save_so_far(), since_save = 0;  // an interrupted survey keeps what it did
   }
-  save();
+  write_stability_csv(result.csv_path, rows);  // rows of runs no longer recorded are dropped
   log << fmt::format("[inspect] {}: {} runs inspected, {} kept (unchanged since the last survey), {} without a policy here; wrote {}\n",
                      task->name(), result.inspected, result.kept, result.without_policy, result.csv_path);
   return result;

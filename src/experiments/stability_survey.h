@@ -9,7 +9,9 @@
 /// (experiments/stability_table.h), which the report reads; policies are not
 /// committed, the survey is. Rows of unchanged runs are kept, so a second
 /// survey only inspects what is new; the file is rewritten atomically as it
-/// goes, so an interrupted survey keeps what it finished.
+/// goes, so an interrupted survey keeps what it finished. A run's data file
+/// that is missing is collected again, as `reproduce` would (the same seed
+/// gives the same data); a run whose policy is missing is skipped.
 #include <cstddef>
 #include <iosfwd>
 #include <string>

@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
@@ -14,6 +12,8 @@
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/datasets/csv_fields.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/summary.h"
 #include "stablebc/tasks/task.h"
@@ -45,41 +45,52 @@ void write_stability_csv(const std::string& path, std::vector<StabilityRow> rows
 std::vector<StabilityRow> read_stability_csv(const std::string& path) {
   std::istringstream in(read_text_file(path));
   std::string line;
-  if (!std::getline(in, line) || line != kHeader)
-    throw_input_error(path, 1, 0, std::string("expected the header ") + kHeader);
+  std::getline(in, line);
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a byte-order mark
+  std::string header;
+  for (const auto& f : datasets::split_fields(line)) header += (header.empty() ? "" : ",") + f;
+  if (header != kHeader)
+    throw_input_error(path, 1, 0, fmt::format("expected the header {}, found '{}'", kHeader, datasets::shown(line)));
   std::vector<StabilityRow> rows;
+  std::set<std::string> seen;
   for (int number = 2; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    if (!line.empty() && line.back() == ',') fields.emplace_back();
-    if (static_cast<int>(fields.size()) != kColumns)
-      throw_input_error(path, number, 0, fmt::format("expected {} columns, found {}", kColumns, fields.size()));
-    double v[kColumns - 1];
-    for (int k = 1; k < kColumns; ++k) {
-      const auto& f = fields[static_cast<size_t>(k)];
-      char* end = nullptr;
-      v[k - 1] = std::strtod(f.c_str(), &end);
-      if (f.empty() || *end != '\0' || !std::isfinite(v[k - 1]))
-        throw_input_error(path, number, 0, "'" + f + "' is not a finite number");
-    }
+    if (datasets::trim(line).empty()) continue;
+    const auto f = datasets::split_fields(line);
+    if (static_cast<int>(f.size()) != kColumns)
+      throw_input_error(path, number, 0, fmt::format("expected {} columns, found {}", kColumns, f.size()));
+    auto number_at = [&](int column) { return datasets::parse_number(path, number, column + 1, f[column]); };
+    auto integer_at = [&](int column) { return datasets::parse_integer(path, number, column + 1, f[column]); };
     StabilityRow r;
-    r.key = {fields[0], static_cast<int64_t>(v[0]), static_cast<int64_t>(v[1])};
-    r.final_loss = v[2];
-    r.rows = static_cast<int64_t>(v[3]);
-    r.stable_fraction = v[4];
-    r.discrete_stable_fraction = v[5];
-    r.max_real_eig_median = v[6];
-    r.max_real_eig_p90 = v[7];
-    r.a2_norm_median = v[8];
+    r.key = {f[0], integer_at(1), integer_at(2)};
+    r.final_loss = number_at(3);
+    r.rows = integer_at(4);
+    r.stable_fraction = number_at(5);
+    r.discrete_stable_fraction = number_at(6);
+    r.max_real_eig_median = number_at(7);
+    r.max_real_eig_p90 = number_at(8);
+    r.a2_norm_median = number_at(9);
     if (r.key.algorithm.empty() || r.key.demos <= 0 || r.key.rep < 0 || r.rows <= 0)
       throw_input_error(path, number, 0, "needs an algorithm, demos > 0, rep >= 0 and rows > 0");
-    for (double f : {r.stable_fraction, r.discrete_stable_fraction})
-      if (f < 0 || f > 1) throw_input_error(path, number, 0, fmt::format("fraction {} is outside [0, 1]", f));
+    for (double v : {r.stable_fraction, r.discrete_stable_fraction})
+      if (v < 0 || v > 1) throw_input_error(path, number, 0, fmt::format("fraction {} is outside [0, 1]", v));
+    if (!seen.insert(r.key.id()).second)
+      throw_input_error(path, number, 0, "a second row for run " + r.key.id());
     rows.push_back(r);
   }
   return rows;
+}
+
+std::vector<StabilityRow> current_rows(const std::vector<StabilityRow>& rows, const std::vector<RunRecord>& records,
+                                       size_t* left_out) {
+  std::map<std::string, double> final_loss;
+  for (const auto& r : records) final_loss[r.key.id()] = r.final_loss;
+  std::vector<StabilityRow> out;
+  for (const auto& r : rows) {
+    const auto it = final_loss.find(r.key.id());
+    if (it != final_loss.end() && it->second == r.final_loss) out.push_back(r);
+  }
+  if (left_out != nullptr) *left_out = rows.size() - out.size();
+  return out;
 }
 
 namespace {
@@ -138,7 +149,6 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
     if (std::find(algs.begin(), algs.end(), c.algorithm) == algs.end()) algs.push_back(c.algorithm);
     demos.insert(c.demos);
   }
-  const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};  // as plot_summary
   std::string cmds;
   for (size_t a = 0; a < algs.size(); ++a) {
     std::string block;
@@ -169,7 +179,7 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
     cmds += fmt::format("{}set title {}\nset ylabel {}\nplot ", p.extra, plot::quoted(p.title), plot::quoted(p.ylabel));
     std::string series;
     for (size_t a = 0; a < algs.size(); ++a) {
-      const char* c = colors[a % 6];
+      const char* c = algorithm_colour(task, algs[a]);
       series += fmt::format("$a{} using 1:(${}-${}):(${}+${}) with filledcurves lc rgb '{}' notitle, "
                             "$a{} using 1:{} with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
                             a, p.column, p.column + 1, p.column, p.column + 1, c, a, p.column, c,

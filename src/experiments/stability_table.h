@@ -35,9 +35,16 @@ struct StabilityRow {
 
 /// Sorted by algorithm, amount, repetition.
 void write_stability_csv(const std::string& path, std::vector<StabilityRow> rows);
-/// InputError naming the file and line for a wrong header, a wrong number of
-/// columns, a value that is not a finite number, or a fraction outside [0, 1].
+/// InputError naming the file and line (and column) for a wrong header, a
+/// wrong number of columns, a value that is not a finite number, an amount,
+/// repetition or row count that is not a whole number, a fraction outside
+/// [0, 1], or a second row of one run.
 std::vector<StabilityRow> read_stability_csv(const std::string& path);
+
+/// The rows that still describe a recorded run: its record is there with the
+/// same final loss. `left_out` (may be null) gets how many are not.
+std::vector<StabilityRow> current_rows(const std::vector<StabilityRow>& rows, const std::vector<RunRecord>& records,
+                                       size_t* left_out);
 
 /// A markdown section: per algorithm and amount, the mean +- SEM over
 /// repetitions of the stable-row share and of the median max Re eig(A1);

@@ -13,6 +13,7 @@
 
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/error.h"
+#include "stablebc/datasets/csv_fields.h"
 #include "stablebc/experiments/cells.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
@@ -92,20 +93,11 @@ std::vector<PaperPoint> read_paper_curve(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open the paper curve");
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
-    if (line.empty() || line[0] == '#' || line.rfind("method", 0) == 0) continue;
-    std::stringstream ss(line);
-    std::string name, field;
-    std::getline(ss, name, ',');
-    double v[3];
-    for (int k = 0; k < 3; ++k) {
-      if (!std::getline(ss, field, ','))
-        throw_input_error(path, number, 0, "expected 4 fields (method,test_case,demos,cost)");
-      char* end = nullptr;
-      v[k] = std::strtod(field.c_str(), &end);
-      if (field.empty() || *end != '\0' || !std::isfinite(v[k]))
-        throw_input_error(path, number, 0, "'" + field + "' is not a number");
-    }
-    points.push_back({name, static_cast<int>(v[0]), v[1], v[2]});
+    if (datasets::trim(line).empty() || line[0] == '#' || line.rfind("method", 0) == 0) continue;
+    const auto f = datasets::split_fields(line);
+    if (f.size() != 4) throw_input_error(path, number, 0, "expected 4 fields (method,test_case,demos,cost)");
+    points.push_back({f[0], static_cast<int>(datasets::parse_integer(path, number, 2, f[1])),
+                      datasets::parse_number(path, number, 3, f[2]), datasets::parse_number(path, number, 4, f[3])});
   }
   return points;
 }
@@ -187,6 +179,13 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
   return s;
 }
 
+const char* algorithm_colour(const tasks::Task& task, const std::string& algorithm) {
+  static const char* const palette[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
+  const auto& all = task.algorithms();
+  const auto at = static_cast<size_t>(std::find(all.begin(), all.end(), algorithm) - all.begin());
+  return palette[at % 6];
+}
+
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                   const std::string& paper_curve, const std::string& png_path) {
   std::set<int> tests;
@@ -194,7 +193,6 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   for (const auto& r : rows) tests.insert(r.test_case), demos.insert(r.demos);
   if (rows.empty()) return;
   const auto algs = ordered_algorithms(task, rows);
-  const char* colors[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
 
   // The published curve of each algorithm this run has, dashed in its colour.
   const auto paper = read_paper_curves(paper_curve);
@@ -228,7 +226,7 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
     cmds += fmt::format("set title {}\nset xrange [{}:{}]\nplot ", plot::quoted(fmt::format("test {}: {}", t, task.test_name(t))), lo, hi);
     std::string series;
     for (size_t a = 0; a < algs.size(); ++a) {
-      const char* c = colors[a % 6];
+      const char* c = algorithm_colour(task, algs[a]);
       series += fmt::format("$a{}t{} using 1:($2-$3):($2+$3) with filledcurves lc rgb '{}' notitle, "
                             "$a{}t{} using 1:2:3 with yerrorbars lw 1.5 pt 7 lc rgb '{}' notitle, "
                             "$a{}t{} using 1:2 with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
@@ -237,7 +235,7 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
     }
     for (size_t a = 0; a < algs.size(); ++a)
       if (paper.count(algs[a]) && paper.at(algs[a]).count(t))
-        series += fmt::format("$paper{}t{} using 1:2 with lines dt 2 lw 2 lc rgb '{}' title {}, ", a, t, colors[a % 6],
+        series += fmt::format("$paper{}t{} using 1:2 with lines dt 2 lw 2 lc rgb '{}' title {}, ", a, t, algorithm_colour(task, algs[a]),
                               plot::quoted(algorithms::find_algorithm(algs[a]).label + " (paper)"));
     series.resize(series.size() - 2);
     cmds += series + "\n";

@@ -39,6 +39,10 @@ std::vector<PaperPoint> read_paper_curve(const std::string& path);
 
 /// Draws the figure; `paper_curve` (may be empty) is a CSV method,test_case,demos,cost
 /// whose stable_bc rows are drawn as a dashed reference line.
+/// The colour an algorithm is drawn in, by its place in the task's list of
+/// algorithms, so that every figure of a task draws it alike.
+const char* algorithm_colour(const tasks::Task& task, const std::string& algorithm);
+
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                   const std::string& paper_curve, const std::string& png_path);
 
