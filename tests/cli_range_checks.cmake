@@ -22,6 +22,9 @@ expect_usage_error(18446744073709551616 train --data x.csv --seed 18446744073709
 expect_usage_error(99999999999999999999 reproduce --reps 99999999999999999999)
 expect_usage_error(2000000 reproduce --reps 2000000)
 expect_usage_error(1e400 train --data x.csv --lr 1e400)
+# inspect: one policy on a dataset, or a whole results folder, not both.
+expect_usage_error("needs --policy and --data" inspect --policy p.pt)
+expect_usage_error("--results takes no --policy" inspect --results . --policy p.pt)
 
 # predict never writes over its own input.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/own_input.csv "x0,x1,y0,y1\n1,2,3,4\n")
