@@ -18,7 +18,8 @@ std::string trim(const std::string& s);
 std::vector<std::string> split_fields(const std::string& line);
 
 /// A field as it appears in a message: control bytes (a NUL would end the
-/// message) shown as \xNN, and at most 40 characters of a long one.
+/// message) shown as hexadecimal escapes (a backslash, x and two digits), and
+/// at most 40 characters of a long one.
 std::string shown(const std::string& field);
 
 /// InputError naming path:line:column for an empty field, one that is not a
