@@ -210,23 +210,23 @@ std::string against_paper(const TaskResults& t, const std::vector<SummaryRow>& r
 
 // Beside each paired claim that falls short somewhere, what the stability
 // survey says about its two algorithms at those amounts.
-std::string short_claims_beside_survey(const std::vector<std::pair<Claim, ClaimCheck>>& checks,
+std::string short_claims_beside_survey(const std::vector<TaskResults>& results,
+                                       const std::vector<std::pair<Claim, ClaimCheck>>& checks,
                                        const std::map<std::string, std::vector<StabilityRow>>& surveys) {
   std::string md;
   for (const auto& [claim, check] : checks) {
     const auto survey = surveys.find(claim.task);
     if (survey == surveys.end() || check.short_amounts.empty()) continue;
+    const auto cells = stability_cells(*find_task(results, claim.task)->task, survey->second);
     std::string parts;
     for (auto d : check.short_amounts) {
       auto of = [&](const std::string& alg) {
-        std::vector<double> share, median;
-        for (const auto& r : survey->second)
-          if (r.key.algorithm == alg && r.key.demos == d)
-            share.push_back(100 * r.stable_fraction), median.push_back(r.max_real_eig_median);
         const std::string& name = algorithms::find_algorithm(alg).label;
-        return share.empty() ? name + " not surveyed"
-                             : fmt::format("{} {:.1f}% stable rows, median max Re eig(A1) {:.3f}", name,
-                                           stats::mean(share), stats::mean(median));
+        const auto c = std::find_if(cells.begin(), cells.end(),
+                                    [&](const StabilityCell& x) { return x.algorithm == alg && x.demos == d; });
+        return c == cells.end() ? name + " not surveyed"
+                                : fmt::format("{} {:.1f}% stable rows, median max Re eig(A1) {:.3f}", name, c->share,
+                                              c->median);
       };
       parts += fmt::format("{}{}: {} vs {}", parts.empty() ? "" : "; ", d, of(claim.algorithm), of(claim.baseline));
     }
@@ -357,7 +357,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
         "\"does not hold\" means the opposite is significant (or, for \"do not differ\", every test differs)\n\n";
   if (!claims_rows.empty())
     md += "| task | claim | the paper reports | measured here | verdict |\n|---|---|---|---|---|\n" + claims_rows;
-  md += short_claims_beside_survey(checks, surveys);
+  md += short_claims_beside_survey(results, checks, surveys);
   md += "\n## Cost\n\n";
   md += fmt::format("- CPU time of all recorded runs: {} (each run on one core; the longest {})\n",
                     format_duration(cpu), format_duration(longest));

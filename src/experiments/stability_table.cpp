@@ -93,21 +93,10 @@ std::vector<StabilityRow> current_rows(const std::vector<StabilityRow>& rows, co
   return out;
 }
 
-namespace {
-
-// Mean and SEM over repetitions of the two quantities, per (algorithm, amount),
-// algorithms in the task's order.
-struct CellStats {
-  std::string algorithm;
-  int64_t demos = 0;
-  size_t runs = 0;
-  double share = 0, share_sem = 0, median = 0, median_sem = 0;  // share in percent
-};
-
-std::vector<CellStats> cell_stats(const tasks::Task& task, const std::vector<StabilityRow>& rows) {
+std::vector<StabilityCell> stability_cells(const tasks::Task& task, const std::vector<StabilityRow>& rows) {
   std::map<std::pair<std::string, int64_t>, std::vector<const StabilityRow*>> cells;
   for (const auto& r : rows) cells[{r.key.algorithm, r.key.demos}].push_back(&r);
-  std::vector<CellStats> out;
+  std::vector<StabilityCell> out;
   for (const auto& a : task.algorithms())
     for (const auto& [cell, runs] : cells) {
       if (cell.first != a) continue;
@@ -119,12 +108,10 @@ std::vector<CellStats> cell_stats(const tasks::Task& task, const std::vector<Sta
   return out;
 }
 
-}  // namespace
-
 std::string stability_markdown(const tasks::Task& task, const std::vector<StabilityRow>& rows,
                                const std::string& figure) {
   std::string table;
-  for (const auto& c : cell_stats(task, rows))
+  for (const auto& c : stability_cells(task, rows))
     table += fmt::format("| {} | {} | {:.1f} +- {:.1f} | {:.3f} +- {:.3f} | {} |\n",
                          algorithms::find_algorithm(c.algorithm).label, c.demos, c.share, c.share_sem, c.median,
                          c.median_sem, c.runs);
@@ -141,7 +128,7 @@ std::string stability_markdown(const tasks::Task& task, const std::vector<Stabil
 }
 
 void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& rows, const std::string& png_path) {
-  const auto cells = cell_stats(task, rows);
+  const auto cells = stability_cells(task, rows);
   if (cells.empty()) return;
   std::vector<std::string> algs;
   std::set<int64_t> demos;
