@@ -131,6 +131,7 @@ stablebc_add_library(experiments
     src/experiments/stability_survey.cpp
     src/experiments/sweep.cpp
     src/experiments/profile.cpp
+    src/experiments/run_eta.cpp
     src/experiments/code_version.cpp
     src/experiments/blas_kernels.cpp)
 target_link_libraries(stablebc_experiments

@@ -33,6 +33,7 @@ add_executable(stablebc_tests
   test_stability_survey.cpp
   test_sweep.cpp
   test_profile.cpp
+  test_run_eta.cpp
   test_claims.cpp
   test_html_page.cpp
   fuzz/fuzz_targets.cpp

@@ -108,12 +108,16 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
   log.flush();
   if (o.plan_only) return;
 
-  // The ETA over the whole profile: the estimate of what is left, scaled by
-  // how the finished runs' estimates compare with the time they took.
+  // The ETA over the whole profile: the running task's own, plus the later
+  // tasks' estimates scaled by how the finished runs' estimates compare with
+  // the time they took to train and evaluate.
   const auto start = std::chrono::steady_clock::now();
   size_t done = done_before;
-  double estimated_done = 0;
-  for (const auto& p : plan) {
+  double estimated_done = 0, run_seconds = 0;
+  for (size_t t = 0; t < plan.size(); ++t) {
+    const auto& p = plan[t];
+    double later = 0;
+    for (size_t u = t + 1; u < plan.size(); ++u) later += plan[u].estimate;
     const auto& g = *p.grid;
     ReproduceOptions r;
     r.demos = g.demos;
@@ -124,13 +128,12 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
     r.epochs = o.epochs;
     r.rollouts = o.rollouts;
     r.out_dir = o.out_dir + "/" + g.task;
-    r.on_run = [&](const RunRecord& record) {
+    r.on_run = [&, later](const RunRecord& record, double task_seconds_left) {
       ++done;
-      const double estimate = estimated_run_seconds(g.task, record.key.algorithm, record.key.demos);
-      estimated_done += estimate;
-      left = std::max(0.0, left - estimate);
+      estimated_done += estimated_run_seconds(g.task, record.key.algorithm, record.key.demos);
+      run_seconds += record.train_seconds + record.eval_seconds;
       const double elapsed = seconds_since(start);
-      const double eta = estimated_done > 0 ? left * elapsed / estimated_done : left / jobs;
+      const double eta = task_seconds_left + (run_seconds > 0 ? later * run_seconds / estimated_done : later) / jobs;
       log << fmt::format("[all] {}/{} runs of profile {} | {} elapsed, eta {} for the whole profile\n", done,
                          total, profile.name, format_duration(elapsed), format_duration(eta));
       if (o.on_run) o.on_run(done, total);

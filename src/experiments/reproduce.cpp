@@ -31,6 +31,7 @@
 #include "stablebc/experiments/data_plan.h"
 #include "stablebc/experiments/job_lists.h"
 #include "stablebc/experiments/profile.h"
+#include "stablebc/experiments/run_eta.h"
 #include "stablebc/experiments/summary_report.h"
 
 namespace stablebc::experiments {
@@ -451,10 +452,13 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   size_t done = 0, running = 0;
   std::exception_ptr failure;
   const auto start = Clock::now();
-  // The ETA weighs the runs by their estimated cost: the cheap amounts go
-  // first, so the time per run done so far would promise too much.
-  double estimate_left = 0, estimate_done = 0;
-  for (const auto& key : todo) estimate_left += estimated_run_seconds(task.name(), key.algorithm, key.demos);
+  // The ETA weighs the runs by their estimated cost (the cheap amounts go
+  // first, so the time per run done so far would promise too much) and
+  // counts the data still to collect apart.
+  RunEta eta(jobs);
+  for (const auto& r : records) eta.data_present(plans.at(r.key.algorithm)->data_id(r.key));
+  for (const auto& key : todo)
+    eta.planned(plans.at(key.algorithm)->data_id(key), estimated_run_seconds(task.name(), key.algorithm, key.demos));
   auto worker = [&] {
     torch::set_num_threads(1);  // one core per job: the runs are the parallelism
     while (true) {
@@ -470,20 +474,21 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         std::lock_guard<std::mutex> lock(mu);
         --running;
         ++done;
-        const double elapsed = seconds_since(start);
-        const double cost = estimated_run_seconds(task.name(), todo[i].algorithm, todo[i].demos);
-        estimate_done += cost;
-        estimate_left = std::max(0.0, estimate_left - cost);
-        const double eta = elapsed / estimate_done * estimate_left;
+        eta.finished(plans.at(todo[i].algorithm)->data_id(todo[i]),
+                     estimated_run_seconds(task.name(), todo[i].algorithm, todo[i].demos),
+                     record.train_seconds + record.eval_seconds, record.collect_seconds);
         std::string metrics;
         for (const auto& [test, m] : record.tests) metrics += fmt::format(" t{} {:.2f}", test, m.mean);
-        log << fmt::format("[reproduce] {}/{} done, {} running, {} left | {} elapsed, eta {} | {} "
+        const size_t data_left = eta.data_left();
+        log << fmt::format("[reproduce] {}/{} done, {} running, {} left | {} elapsed, eta {}{} | {} "
                            "({:.0f}s):{}\n",
                            finished_before + done, total, running, todo.size() - done - running,
-                           format_duration(elapsed), format_duration(eta), todo[i].id(),
-                           record.train_seconds + record.eval_seconds, metrics);
+                           format_duration(seconds_since(start)), format_duration(eta.seconds_left()),
+                           data_left ? fmt::format(" ({} data item{} to collect)", data_left, data_left == 1 ? "" : "s")
+                                     : "",
+                           todo[i].id(), record.train_seconds + record.eval_seconds, metrics);
         log.flush();
-        if (o.on_run) o.on_run(record);
+        if (o.on_run) o.on_run(record, eta.seconds_left());
         records.push_back(std::move(record));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);

@@ -57,8 +57,9 @@ struct ReproduceOptions {
   /// this folder (jobs.txt, data.txt, slurm.sbatch, data.sbatch, submit.sh).
   std::string emit_jobs;
   std::string executable = "stablebc";  ///< the binary the job lists call
-  /// Called after each finished run, serialised with the progress lines (may be empty).
-  std::function<void(const RunRecord&)> on_run;
+  /// Called after each finished run with the grid's estimated wall seconds
+  /// left, serialised with the progress lines (may be empty).
+  std::function<void(const RunRecord&, double seconds_left)> on_run;
 };
 
 /// The command that runs exactly `key` of the grid `options` describes, from
