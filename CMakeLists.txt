@@ -28,6 +28,7 @@ stablebc_add_library(core
     src/common/checksum.cpp
     src/common/zip_archive.cpp
     src/common/folder_lock.cpp
+    src/common/shell_quote.cpp
     datasets/dataset.cpp
     datasets/csv_format.cpp
     datasets/csv_fields.cpp

@@ -19,9 +19,6 @@
 
 namespace stablebc::experiments {
 
-/// `s` as one word for sh: unchanged when it is plainly safe, else in single quotes.
-std::string shell_quote(const std::string& s);
-
 /// Writes jobs.txt, data.txt, slurm.sbatch, data.sbatch and submit.sh into
 /// `options.emit_jobs` for the runs `todo` (`plans`: each algorithm's data
 /// plan, which names the data a run needs), and says on `log` how to run them.

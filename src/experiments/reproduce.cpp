@@ -26,6 +26,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
+#include "stablebc/common/shell_quote.h"
 #include "stablebc/experiments/blas_kernels.h"
 #include "stablebc/experiments/code_version.h"
 #include "stablebc/experiments/data_plan.h"

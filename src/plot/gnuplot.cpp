@@ -8,6 +8,7 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/shell_quote.h"
 
 namespace stablebc::plot {
 
@@ -20,17 +21,6 @@ std::string quoted(const std::string& text) {
   for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
 }
-
-namespace {
-
-// For /bin/sh: single quotes, a quote inside written as '\''.
-std::string shell_quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-}  // namespace
 
 void render_png(const std::string& png_path, const std::string& commands, int width, int height) {
   if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
@@ -47,7 +37,7 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
              << commands << "\nunset output\n";
     }
     const std::string cmd =
-        "gnuplot " + shell_quoted(script_path) + " >" + shell_quoted(log_path) + " 2>&1";
+        "gnuplot " + shell_quote(script_path) + " >" + shell_quote(log_path) + " 2>&1";
     const int rc = std::system(cmd.c_str());
     std::string first_error;
     {
