@@ -128,6 +128,7 @@ stablebc_add_library(experiments
     src/experiments/claims.cpp
     src/experiments/html_page.cpp
     src/experiments/paper_report.cpp
+    src/experiments/results_folder.cpp
     src/experiments/stability_table.cpp
     src/experiments/stability_survey.cpp
     src/experiments/sweep.cpp

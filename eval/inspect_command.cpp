@@ -17,7 +17,7 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/dynamics/dynamics.h"
-#include "stablebc/experiments/paper_report.h"
+#include "stablebc/experiments/results_folder.h"
 #include "stablebc/experiments/stability_survey.h"
 #include "stablebc/tasks/task.h"
 #include "stablebc/training/stability_report.h"

@@ -12,7 +12,6 @@
 #include <cstddef>
 #include <iosfwd>
 #include <string>
-#include <vector>
 
 namespace stablebc::experiments {
 
@@ -26,12 +25,6 @@ struct ReportResult {
   size_t tasks = 0, records = 0;
   size_t claims = 0, holding = 0, holding_where_run = 0, partly = 0, not_shown = 0, failing = 0, not_run = 0;
 };
-
-/// The task folders of a results folder: DIR itself if it is one task's
-/// folder (DIR/experiment.json), else its sub-folders that are, in the
-/// paper's order of tasks and then by name. InputError naming DIR when it is
-/// not a folder or holds no task folder.
-std::vector<std::string> task_folders(const std::string& dir);
 
 /// InputError naming the folder when it holds no results, or the file of a
 /// bad record or marker.
