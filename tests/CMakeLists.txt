@@ -35,6 +35,7 @@ add_executable(stablebc_tests
   test_profile.cpp
   test_run_eta.cpp
   test_shell_quote.cpp
+  test_duration.cpp
   test_claims.cpp
   test_html_page.cpp
   fuzz/fuzz_targets.cpp

@@ -1,10 +1,13 @@
 #pragma once
 /// \file
-/// Durations for progress lines: "42s", "3m07s", "1h05m", and the time since a start.
+/// Durations for progress lines: "42s", "3m07s", "1h05m", the time since a
+/// start, and a thread's CPU time.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <string>
+
+#include <time.h>
 
 namespace stablebc {
 
@@ -19,6 +22,14 @@ inline std::string format_duration(double seconds) {
 /// Wall seconds since `start` (steady clock).
 inline double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// CPU seconds the calling thread has used: unlike wall time, it does not
+/// count waiting (for a lock another job holds while it collects data).
+inline double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 }  // namespace stablebc

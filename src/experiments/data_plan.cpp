@@ -27,7 +27,6 @@ class FreshDemos final : public DataPlan {
  public:
   FreshDemos(const tasks::Task& task, uint64_t seed) : task_(task), seed_(seed) {}
   RunData data(const RunKey& key, DataStore& store) const override {
-    const auto start = Clock::now();
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
     const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", store.out_dir(), key.demos, key.rep);
@@ -39,7 +38,6 @@ class FreshDemos final : public DataPlan {
       d.demos = task_.collect(key.demos, d.seed, nullptr);
       datasets::save_csv(d.demos, path);
     }
-    d.seconds = seconds_since(start);
     return d;
   }
   std::string data_id(const RunKey& key) const override { return fmt::format("demos{}_rep{}", key.demos, key.rep); }
@@ -87,7 +85,6 @@ class NestedPool final : public DataPlan {
       store.log(fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start)));
     }
     d.demos = datasets::first_episodes(pool, key.demos);
-    d.seconds = seconds_since(start);
     return d;
   }
   std::string data_id(const RunKey& key) const override { return fmt::format("{}_rep{}", name_, key.rep); }
@@ -109,14 +106,12 @@ class SubjectPools final : public DataPlan {
       : task_(task), subjects_(*task.subject_recordings()), seed_(seed), draw_(draw) {}
 
   RunData data(const RunKey& key, DataStore& store) const override {
-    const auto start = Clock::now();
     std::vector<datasets::Dataset> recordings;
     for (int64_t subject : subjects_.subjects_for(key.demos, key.rep))
       recordings.push_back(recording_of(subject, key, store));
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
     d.demos = subjects_.take_amount(recordings, key.demos, d.seed, draw_, store.out_dir() + "/data");
-    d.seconds = seconds_since(start);
     return d;
   }
   std::string data_id(const RunKey& key) const override {

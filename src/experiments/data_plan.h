@@ -58,7 +58,6 @@ class DataStore {
 struct RunData {
   datasets::Dataset demos;
   uint64_t seed = 0;
-  double seconds = 0;  ///< time spent collecting or loading
 };
 
 class DataPlan {

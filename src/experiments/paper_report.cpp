@@ -183,7 +183,7 @@ std::string configuration(const TaskResults& t) {
   md += fmt::format("- BLAS kernels: {}\n", counted(t.records, &RunRecord::blas));
   double cpu = 0;
   for (const auto& r : t.records) cpu += run_seconds(r);
-  md += fmt::format("- CPU time of the recorded runs (collection, training, evaluation; one core each): {}\n",
+  md += fmt::format("- CPU time of the recorded runs (data and its preparation, training, evaluation; one core each): {}\n",
                     format_duration(cpu));
   return md;
 }

@@ -98,10 +98,12 @@ std::string record_path(const std::string& out, const RunKey& k) {
 struct PreparedRun {
   RunData data;
   training::TrainRunConfig config;
+  double seconds = 0;  ///< CPU seconds of the data and the task's work on it
 };
 
 PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
                         DataStore& store) {
+  const double cpu_start = thread_cpu_seconds();  // the job's own work, not its wait for another's data
   PreparedRun p;
   p.data = plan.data(key, store);
   auto& config = p.config;
@@ -119,6 +121,7 @@ PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, cons
     store.adopt(work);
     task.prepare(config, p.data.demos, work, nullptr);
   }
+  p.seconds = thread_cpu_seconds() - cpu_start;
   return p;
 }
 
@@ -147,7 +150,7 @@ RunRecord execute(const tasks::Task& task, const ReproduceOptions& o, const RunK
   r.blas = blas_kernels();
   auto prepared = prepare_run(task, o, key, plan, store);
   r.data_seed = prepared.data.seed;
-  r.collect_seconds = prepared.data.seconds;
+  r.collect_seconds = prepared.seconds;  // with the visual autoencoder's training, which no other field counts
   const auto& demos = prepared.data.demos;
   const auto& config = prepared.config;
   const auto train_start = Clock::now();

@@ -28,6 +28,10 @@ struct RunRecord {
   RunKey key;
   uint64_t data_seed = 0, train_seed = 0, eval_seed = 0;
   std::string config_json;            ///< the resolved training configuration
+  /// collect: CPU seconds of the run's data, collected or loaded, and the
+  /// task's work on it (the visual autoencoder, trained by the first run of
+  /// its data; a run that waits for another's counts no wait). train, eval: wall
+  /// seconds of the run's one core.
   double collect_seconds = 0, train_seconds = 0, eval_seconds = 0;
   int64_t train_rows = 0;
   double final_loss = 0;
