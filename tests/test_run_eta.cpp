@@ -1,17 +1,21 @@
 // The grid's ETA: the estimates scaled by what the finished runs measured,
-// and the data still to collect counted apart from the runs that share it.
+// and the data still to make counted apart from the runs that share it.
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "stablebc/experiments/run_eta.h"
 
 namespace stablebc::experiments {
 namespace {
 
+constexpr double kTol = 1e-9;
+
 TEST(RunEta, BeforeAnyRunTheEstimatesStandOverTheJobs) {
   RunEta eta(2);
   eta.planned("expert_rep0", 10);
   eta.planned("expert_rep0", 30);
-  EXPECT_DOUBLE_EQ(eta.seconds_left(), 20.0);
+  EXPECT_NEAR(eta.seconds_left(), 20.0, kTol);
   EXPECT_EQ(eta.data_left(), 1u);
 }
 
@@ -21,31 +25,63 @@ TEST(RunEta, TheFinishedRunsScaleTheEstimates) {
   for (int i = 0; i < 4; ++i) eta.planned("d", 10);
   eta.finished("d", 10, 20, 0.5);  // this machine takes twice the estimate
   EXPECT_EQ(eta.data_left(), 0u);
-  EXPECT_DOUBLE_EQ(eta.seconds_left(), 60.0);  // 3 runs x 10 estimated x 2
+  EXPECT_NEAR(eta.seconds_left(), 60.0, kTol);  // 3 runs x 10 estimated x 2
 }
 
 TEST(RunEta, SharedDataIsChargedOncePerItemNotToTheRuns) {
   // The quadrotor's shape: one expert pool per repetition, shared by three
-  // algorithms; the first run of each repetition waits for its collection.
+  // algorithms; the first run of each repetition makes it.
   RunEta eta(1);
   for (int rep = 0; rep < 3; ++rep)
     for (int alg = 0; alg < 3; ++alg) eta.planned("expert_rep" + std::to_string(rep), 5);
-  eta.finished("expert_rep0", 5, 5, 200);  // collected: 200 s
-  eta.finished("expert_rep0", 5, 5, 0.1);  // loaded what the first collected
+  eta.finished("expert_rep0", 5, 5, 200);  // made it: 200 s
+  eta.finished("expert_rep0", 5, 5, 0.1);  // loaded what the first made
   EXPECT_EQ(eta.data_left(), 2u);
-  // 7 runs at the measured 1x of their estimate, and two more collections of 200 s.
-  EXPECT_DOUBLE_EQ(eta.seconds_left(), 7 * 5 + 2 * 200.0);
+  // 7 runs at the measured 1x of their estimate, and two more items of 200 s.
+  EXPECT_NEAR(eta.seconds_left(), 7 * 5 + 2 * 200.0, kTol);
 }
 
-TEST(RunEta, DataAFinishedRunUsedIsNotCollectedAgain) {
+TEST(RunEta, ARunThatOnlyLoadedMayFinishFirst) {
+  // The run that waited for the item and trained faster reports ~0 for it;
+  // the item keeps the cost of the run that made it.
+  RunEta eta(1);
+  for (int rep = 0; rep < 2; ++rep)
+    for (int alg = 0; alg < 2; ++alg) eta.planned("expert_rep" + std::to_string(rep), 5);
+  eta.finished("expert_rep0", 5, 5, 0.05);
+  eta.finished("expert_rep0", 5, 5, 150);
+  EXPECT_NEAR(eta.seconds_left(), 2 * 5 + 150.0, kTol);
+}
+
+TEST(RunEta, ItemsFoundOnDiskDoNotLowerTheCostOfThoseStillToMake) {
+  // A resumed grid: rep 0's pool was made by an earlier process (loaded in
+  // 0.2 s), rep 1's made now (180 s); rep 2's still to make.
+  RunEta eta(1);
+  for (int rep = 0; rep < 3; ++rep) eta.planned("expert_rep" + std::to_string(rep), 5);
+  eta.finished("expert_rep0", 5, 5, 0.2);
+  eta.finished("expert_rep1", 5, 5, 180);
+  EXPECT_NEAR(eta.seconds_left(), 5 + 180.0, kTol);
+}
+
+TEST(RunEta, EachKindOfDataHasItsOwnCost) {
+  // DART's rounds train learners and cost more than the expert's pools.
+  RunEta eta(1);
+  for (int rep = 0; rep < 2; ++rep) {
+    eta.planned("expert_rep" + std::to_string(rep), 1);
+    eta.planned("dart_rounds5-10_rep" + std::to_string(rep), 1);
+  }
+  eta.finished("expert_rep0", 1, 1, 100);
+  eta.finished("dart_rounds5-10_rep0", 1, 1, 400);
+  EXPECT_EQ(eta.data_left(), 2u);
+  EXPECT_NEAR(eta.seconds_left(), 2 * 1 + 100 + 400.0, kTol);
+}
+
+TEST(RunEta, NoMoreJobsThanRunsLeft) {
   RunEta eta(2);
-  eta.data_present("subjects_1_2");
-  eta.planned("subjects_1_2", 8);
-  eta.planned("subjects_3_4", 8);
-  EXPECT_EQ(eta.data_left(), 1u);
-  eta.finished("subjects_3_4", 8, 4, 30);
-  EXPECT_EQ(eta.data_left(), 0u);
-  EXPECT_DOUBLE_EQ(eta.seconds_left(), 8 * 0.5 / 2);
+  eta.data_present("d");
+  eta.planned("d", 10);
+  eta.planned("d", 30);
+  eta.finished("d", 10, 10, 0);
+  EXPECT_NEAR(eta.seconds_left(), 30.0, kTol);  // one run left: one job works on it
 }
 
 }  // namespace

@@ -25,10 +25,12 @@ inline double seconds_since(std::chrono::steady_clock::time_point start) {
 }
 
 /// CPU seconds the calling thread has used: unlike wall time, it does not
-/// count waiting (for a lock another job holds while it collects data).
+/// count waiting (for a lock another job holds while it collects data), nor
+/// the work of other threads (so it is a job's whole cost only while the job
+/// runs on its one thread). 0 if the clock cannot be read.
 inline double thread_cpu_seconds() {
   timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0.0;
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 

@@ -103,7 +103,12 @@ struct PreparedRun {
 
 PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, const RunKey& key, const DataPlan& plan,
                         DataStore& store) {
-  const double cpu_start = thread_cpu_seconds();  // the job's own work, not its wait for another's data
+  // The job's own work, not its wait for another's data. The thread's clock
+  // is the whole cost because every job runs on one thread: each worker sets
+  // torch (and with it OpenMP, which the MPPI expert uses) to one thread.
+  TORCH_CHECK(torch::get_num_threads() == 1, "prepare_run: a job runs on one thread, this one on ",
+              torch::get_num_threads());
+  const double cpu_start = thread_cpu_seconds();
   PreparedRun p;
   p.data = plan.data(key, store);
   auto& config = p.config;

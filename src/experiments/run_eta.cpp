@@ -6,6 +6,7 @@ namespace stablebc::experiments {
 
 void RunEta::planned(const std::string& data_id, double estimate_seconds) {
   estimate_left_ += estimate_seconds;
+  ++runs_left_;
   needed_.insert(data_id);
 }
 
@@ -14,23 +15,49 @@ void RunEta::finished(const std::string& data_id, double estimate_seconds, doubl
   estimate_left_ = std::max(0.0, estimate_left_ - estimate_seconds);
   estimate_done_ += estimate_seconds;
   run_seconds_ += run_seconds;
-  if (collected_.insert(data_id).second) {  // the first run on this item made it (or waited for it)
-    data_seconds_ += data_seconds;
-    ++data_items_;
+  if (runs_left_ > 0) --runs_left_;
+  if (present_.count(data_id)) return;
+  // The runs sharing an item finish in any order; the one that made it
+  // reports its cost, the others only their loading.
+  auto& cost = made_[data_id];
+  cost = std::max(cost, data_seconds);
+}
+
+std::string RunEta::kind_of(const std::string& data_id) {
+  const auto rep = data_id.rfind("_rep");
+  if (rep != std::string::npos) return data_id.substr(0, rep);
+  return data_id.substr(0, data_id.find('_'));
+}
+
+double RunEta::item_seconds(const std::string& kind) const {
+  // An item that took under a second was loaded (made by an earlier
+  // process, or found in a shared folder), not made: it says nothing of the
+  // cost of the items still to make.
+  constexpr double kLoaded = 1.0;
+  double all = 0, of_kind = 0;
+  size_t n_all = 0, n_kind = 0;
+  for (const auto& [id, cost] : made_) {
+    if (cost < kLoaded) continue;
+    all += cost, ++n_all;
+    if (kind_of(id) == kind) of_kind += cost, ++n_kind;
   }
+  if (n_kind > 0) return of_kind / static_cast<double>(n_kind);
+  return n_all > 0 ? all / static_cast<double>(n_all) : 0.0;
 }
 
 size_t RunEta::data_left() const {
   size_t left = 0;
-  for (const auto& id : needed_) left += collected_.count(id) == 0;
+  for (const auto& id : needed_) left += !present_.count(id) && !made_.count(id);
   return left;
 }
 
 double RunEta::seconds_left() const {
   // Until a run has finished, the estimates stand as they are.
-  const double runs = estimate_done_ > 0 ? estimate_left_ * run_seconds_ / estimate_done_ : estimate_left_;
-  const double per_item = data_items_ > 0 ? data_seconds_ / static_cast<double>(data_items_) : 0.0;
-  return (runs + per_item * static_cast<double>(data_left())) / jobs_;
+  double left = estimate_done_ > 0 ? estimate_left_ * run_seconds_ / estimate_done_ : estimate_left_;
+  for (const auto& id : needed_)
+    if (!present_.count(id) && !made_.count(id)) left += item_seconds(kind_of(id));
+  const size_t jobs = std::max<size_t>(1, std::min(static_cast<size_t>(jobs_), runs_left_));
+  return left / static_cast<double>(jobs);
 }
 
 }  // namespace stablebc::experiments
