@@ -150,7 +150,8 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
                       plot::quoted(fmt::format("{}: local stability at the expert's states against {} (mean, SEM band "
                                                "over repetitions)", task.name(), task.data_unit())));
   cmds += fmt::format("set logscale x\nset xtics ({})\nset grid\nset xlabel {}\nset xrange [{}:{}]\n"
-                      "set style fill transparent solid 0.2 noborder\n",
+                      "set style fill transparent solid 0.2 noborder\n"
+                      "set key outside below horizontal\n",  // below the axes: on them it hid curves
                       xtics, plot::quoted(task.data_unit()), static_cast<double>(*demos.begin()) * 0.85,
                       static_cast<double>(*demos.rbegin()) * 1.15);
   const struct {
@@ -159,9 +160,9 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
     int column;
     const char* extra;
   } panels[] = {{"rows whose A1 has every eigenvalue in the left half-plane", "stable rows (%)", 2,
-                 "set yrange [0:105]\nset key bottom left\n"},
+                 "set yrange [0:105]\n"},
                 {"median over rows of max Re eig(A1)", "median max Re eig(A1) (below 0: stable)", 4,
-                 "set autoscale y\nset key bottom right\n"}};
+                 "set autoscale y\n"}};
   for (const auto& p : panels) {
     cmds += fmt::format("{}set title {}\nset ylabel {}\nplot ", p.extra, plot::quoted(p.title), plot::quoted(p.ylabel));
     std::string series;
@@ -177,7 +178,7 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
     cmds += series + "\n";
   }
   cmds += "unset multiplot\n";
-  plot::render_png(png_path, cmds, 1100, 440);
+  plot::render_png(png_path, cmds, 1100, 480);
 }
 
 }  // namespace stablebc::experiments
