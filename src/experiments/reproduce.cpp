@@ -464,10 +464,17 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   // The ETA weighs the runs by their estimated cost (the cheap amounts go
   // first, so the time per run done so far would promise too much) and
   // counts the data still to collect apart.
+  // An item is what the first run of it pays for: the data, or where the
+  // task trains an encoder on it (per amount and repetition, the costlier
+  // part), the encoder.
+  const auto eta_item = [&](const RunKey& k) {
+    return task.info().trains_encoder ? fmt::format("demos{}_rep{}_prepared", k.demos, k.rep)
+                                      : plans.at(k.algorithm)->data_id(k);
+  };
   RunEta eta(jobs);
-  for (const auto& r : records) eta.data_present(plans.at(r.key.algorithm)->data_id(r.key));
+  for (const auto& r : records) eta.data_present(eta_item(r.key));
   for (const auto& key : todo)
-    eta.planned(plans.at(key.algorithm)->data_id(key), estimated_run_seconds(task.name(), key.algorithm, key.demos));
+    eta.planned(eta_item(key), estimated_run_seconds(task.name(), key.algorithm, key.demos));
   auto worker = [&] {
     torch::set_num_threads(1);  // one core per job: the runs are the parallelism
     while (true) {
@@ -483,7 +490,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         std::lock_guard<std::mutex> lock(mu);
         --running;
         ++done;
-        eta.finished(plans.at(todo[i].algorithm)->data_id(todo[i]),
+        eta.finished(eta_item(todo[i]),
                      estimated_run_seconds(task.name(), todo[i].algorithm, todo[i].demos),
                      record.train_seconds + record.eval_seconds, record.collect_seconds);
         std::string metrics;
@@ -493,7 +500,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
                            "({:.0f}s):{}\n",
                            finished_before + done, total, running, todo.size() - done - running,
                            format_duration(seconds_since(start)), format_duration(eta.seconds_left()),
-                           data_left ? fmt::format(" ({} data item{} to collect)", data_left, data_left == 1 ? "" : "s")
+                           data_left ? fmt::format(" ({} data item{} to make)", data_left, data_left == 1 ? "" : "s")
                                      : "",
                            todo[i].id(), record.train_seconds + record.eval_seconds, metrics);
         log.flush();
