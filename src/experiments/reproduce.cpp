@@ -463,10 +463,9 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   const auto start = Clock::now();
   // The ETA weighs the runs by their estimated cost (the cheap amounts go
   // first, so the time per run done so far would promise too much) and
-  // counts the data still to collect apart.
-  // An item is what the first run of it pays for: the data, or where the
-  // task trains an encoder on it (per amount and repetition, the costlier
-  // part), the encoder.
+  // counts apart the items still to make: an item is what the first run of
+  // it pays for, the data or, where the task trains an encoder on it (per
+  // amount and repetition, the costlier part), the encoder.
   const auto eta_item = [&](const RunKey& k) {
     return task.info().trains_encoder ? fmt::format("demos{}_rep{}_prepared", k.demos, k.rep)
                                       : plans.at(k.algorithm)->data_id(k);
