@@ -108,7 +108,7 @@ TEST(Claims, AClaimWithoutItsRunsIsNotRun) {
 TEST(Claims, NoDifferenceHoldsForEqualAlgorithmsOnly) {
   const auto task = tasks::make_task("intersection");
   const auto same = check_claim(claim("intersection-ccil-stable-bc"), *task, by_cell(intersection(2, 2)));
-  EXPECT_EQ(same.verdict, "holds") << same.measured;
+  EXPECT_EQ(same.verdict, "holds where run (2, 10, 50, 100, 200, 500 not run)") << same.measured;
   EXPECT_EQ(same.parts, 6);
   auto records = intersection(2, 2);
   for (auto& r : records)
@@ -156,6 +156,23 @@ TEST(Claims, TheAnovaClaimsUseThePapersDesign) {
   EXPECT_EQ(two.verdict, "holds where run (120 not run)");
 }
 
+// A claim "at every amount" holds only where run until the paper's grid has
+// runs at each of its amounts (the visual task's 100, 250, 500, 1000 points).
+TEST(Claims, EveryAmountMeansThePapersAmounts) {
+  const auto task = tasks::make_task("visual");
+  std::vector<RunRecord> v;
+  auto add = [&](int64_t points) {
+    for (int64_t rep = 0; rep < 5; ++rep) {
+      v.push_back(record("visual", "bc", points, rep, {8.0}));
+      v.push_back(record("visual", "stable_bc", points, rep, {7.0}));
+    }
+  };
+  add(100);
+  EXPECT_EQ(check_claim(claim("visual-bc"), *task, by_cell(v)).verdict, "holds where run (250, 500, 1000 not run)");
+  for (int64_t points : {250, 500, 1000}) add(points);
+  EXPECT_EQ(check_claim(claim("visual-bc"), *task, by_cell(v)).verdict, "holds");
+}
+
 TEST(Claims, ImprovesComparesTheSmallestAndLargestAmounts) {
   const auto task = tasks::make_task("quadrotor");
   std::vector<RunRecord> v;
@@ -164,7 +181,8 @@ TEST(Claims, ImprovesComparesTheSmallestAndLargestAmounts) {
       v.push_back(record("quadrotor", alg, 5, rep, {0.3}));
       v.push_back(record("quadrotor", alg, 10, rep, {0.6}));
     }
-  EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict, "holds");
+  EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict,
+            "holds where run (20, 40, 60, 100 not run)");
   for (auto& r : v)
     if (r.key.algorithm == "dart" && r.key.demos == 10) r.tests[1].mean = 0.2;
   EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict,

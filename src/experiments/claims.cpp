@@ -7,6 +7,7 @@
 #include <set>
 
 #include "stablebc/algorithms/algorithm.h"
+#include "stablebc/experiments/profile.h"
 #include "stablebc/stats/summary.h"
 
 namespace stablebc::experiments {
@@ -123,7 +124,18 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
       continue;
     present.insert(d);
   }
-  if (claim.amounts.empty()) return {{present.begin(), present.end()}, {}};
+  if (claim.amounts.empty()) {
+    // Every amount: those of the paper's grid without runs are missing (a
+    // grid under way holds only "where run").
+    std::vector<int64_t> missing;
+    for (const auto& g : find_profile("paper").grids)
+      if (g.task == task.name())
+        for (auto d : g.demos) {
+          const bool pooled = task.subject_recordings() && task.subject_recordings()->subjects_for(d, 0).size() != 1;
+          if (!present.count(d) && !(anova && pooled)) missing.push_back(d);
+        }
+    return {{present.begin(), present.end()}, missing};
+  }
   std::vector<int64_t> used, missing;
   for (auto d : claim.amounts) (present.count(d) ? used : missing).push_back(d);
   return {used, missing};

@@ -39,7 +39,8 @@ struct Claim {
   std::vector<std::string> algorithms; ///< kImproves
   std::vector<int> tests;
   /// The data amounts the claim speaks of; empty: every amount the records
-  /// have (for the ANOVAs: every amount that uses one subject per run).
+  /// have (for the ANOVAs: every amount that uses one subject per run), and
+  /// those of the paper profile's grid that have none count as not run.
   std::vector<int64_t> amounts;
 };
 
