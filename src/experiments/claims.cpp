@@ -111,6 +111,10 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
   if (!claim.algorithm.empty()) algs.push_back(claim.algorithm);
   if (!claim.baseline.empty()) algs.push_back(claim.baseline);
   const bool anova = claim.kind == Claim::Kind::kAlgorithmEffect || claim.kind == Claim::Kind::kAmountEffect;
+  // The ANOVAs take the players as subjects: an amount pooled from several is not theirs.
+  const auto excluded = [&](int64_t d) {
+    return anova && task.subject_recordings() && task.subject_recordings()->subjects_for(d, 0).size() != 1;
+  };
   std::set<int64_t> present;
   for (const auto& [cell, reps] : cells) {
     const auto d = std::get<1>(cell);
@@ -118,11 +122,7 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
       return std::any_of(claim.tests.begin(), claim.tests.end(),
                          [&](int t) { return cells.count({a, d, t}) > 0; });
     });
-    if (!all) continue;
-    if (anova && task.subject_recordings() &&
-        task.subject_recordings()->subjects_for(d, 0).size() != 1)
-      continue;
-    present.insert(d);
+    if (all && !excluded(d)) present.insert(d);
   }
   if (claim.amounts.empty()) {
     // Every amount: those of the paper's grid without runs are missing (a
@@ -130,10 +130,8 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
     std::vector<int64_t> missing;
     for (const auto& g : find_profile("paper").grids)
       if (g.task == task.name())
-        for (auto d : g.demos) {
-          const bool pooled = task.subject_recordings() && task.subject_recordings()->subjects_for(d, 0).size() != 1;
-          if (!present.count(d) && !(anova && pooled)) missing.push_back(d);
-        }
+        for (auto d : g.demos)
+          if (!present.count(d) && !excluded(d)) missing.push_back(d);
     return {{present.begin(), present.end()}, missing};
   }
   std::vector<int64_t> used, missing;

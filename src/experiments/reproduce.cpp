@@ -94,6 +94,10 @@ std::string record_path(const std::string& out, const RunKey& k) {
   return fmt::format("{}/runs/{}/demos{}_rep{}.json", out, k.algorithm, k.demos, k.rep);
 }
 
+// The task's work on a run's data, shared by the algorithms of its amount and
+// repetition (the visual autoencoder): its folder under data/.
+std::string prepared_name(const RunKey& k) { return fmt::format("demos{}_rep{}_prepared", k.demos, k.rep); }
+
 // A run's data and training settings, its shared task work done (the visual autoencoder).
 struct PreparedRun {
   RunData data;
@@ -121,7 +125,7 @@ PreparedRun prepare_run(const tasks::Task& task, const ReproduceOptions& o, cons
   config.out_dir = fmt::format("{}/runs/{}/demos{}_rep{}", o.out_dir, key.algorithm, key.demos, key.rep);
   config.resume = true;  // an interrupted training continues from its checkpoint
   {  // task work shared by the repetition's algorithms (the visual autoencoder)
-    const std::string work = fmt::format("{}/data/demos{}_rep{}_prepared", o.out_dir, key.demos, key.rep);
+    const std::string work = o.out_dir + "/data/" + prepared_name(key);
     const auto held = store.hold(work);
     store.adopt(work);
     task.prepare(config, p.data.demos, work, nullptr);
@@ -467,8 +471,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   // it pays for, the data or, where the task trains an encoder on it (per
   // amount and repetition, the costlier part), the encoder.
   const auto eta_item = [&](const RunKey& k) {
-    return task.info().trains_encoder ? fmt::format("demos{}_rep{}_prepared", k.demos, k.rep)
-                                      : plans.at(k.algorithm)->data_id(k);
+    return task.info().trains_encoder ? prepared_name(k) : plans.at(k.algorithm)->data_id(k);
   };
   RunEta eta(jobs);
   for (const auto& r : records) eta.data_present(eta_item(r.key));
@@ -495,15 +498,16 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
         std::string metrics;
         for (const auto& [test, m] : record.tests) metrics += fmt::format(" t{} {:.2f}", test, m.mean);
         const size_t data_left = eta.data_left();
+        const double seconds_left = eta.seconds_left();
         log << fmt::format("[reproduce] {}/{} done, {} running, {} left | {} elapsed, eta {}{} | {} "
                            "({:.0f}s):{}\n",
                            finished_before + done, total, running, todo.size() - done - running,
-                           format_duration(seconds_since(start)), format_duration(eta.seconds_left()),
+                           format_duration(seconds_since(start)), format_duration(seconds_left),
                            data_left ? fmt::format(" ({} data item{} to make)", data_left, data_left == 1 ? "" : "s")
                                      : "",
                            todo[i].id(), record.train_seconds + record.eval_seconds, metrics);
         log.flush();
-        if (o.on_run) o.on_run(record, eta.seconds_left());
+        if (o.on_run) o.on_run(record, seconds_left);
         records.push_back(std::move(record));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);

@@ -45,9 +45,11 @@ double RunEta::item_seconds(const std::string& kind) const {
   return n_all > 0 ? all / static_cast<double>(n_all) : 0.0;
 }
 
+bool RunEta::to_make(const std::string& data_id) const { return !present_.count(data_id) && !made_.count(data_id); }
+
 size_t RunEta::data_left() const {
   size_t left = 0;
-  for (const auto& id : needed_) left += !present_.count(id) && !made_.count(id);
+  for (const auto& id : needed_) left += to_make(id);
   return left;
 }
 
@@ -55,7 +57,7 @@ double RunEta::seconds_left() const {
   // Until a run has finished, the estimates stand as they are.
   double left = estimate_done_ > 0 ? estimate_left_ * run_seconds_ / estimate_done_ : estimate_left_;
   for (const auto& id : needed_)
-    if (!present_.count(id) && !made_.count(id)) left += item_seconds(kind_of(id));
+    if (to_make(id)) left += item_seconds(kind_of(id));
   const size_t jobs = std::max<size_t>(1, std::min(static_cast<size_t>(jobs_), runs_left_));
   return left / static_cast<double>(jobs);
 }

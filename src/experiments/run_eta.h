@@ -36,6 +36,8 @@ class RunEta {
   /// "dart_rounds5-10", "demos5", "subjects" (the id without its repetition
   /// or subject numbers).
   static std::string kind_of(const std::string& data_id);
+  /// Needed, neither present nor made yet.
+  bool to_make(const std::string& data_id) const;
   /// Mean cost of the items of `kind` made so far (of every kind if none
   /// yet), over those that took a second or more.
   double item_seconds(const std::string& kind) const;
