@@ -75,6 +75,20 @@ TEST(RunEta, EachKindOfDataHasItsOwnCost) {
   EXPECT_NEAR(eta.seconds_left(), 2 * 1 + 100 + 400.0, kTol);
 }
 
+TEST(RunEta, AnAmountNotMadeYetCostsInProportionToItsAmount) {
+  // The visual task's encoders: 250 points made in 100 s and 500 in 220 s
+  // (0.427 s a point), 1000 points still to make: 427 s, not the 160 s
+  // mean of the two made. Kinds without an amount keep the plain mean.
+  RunEta eta(1);
+  for (const char* id : {"demos250_rep0_prepared", "demos500_rep0_prepared", "demos1000_rep0_prepared"})
+    eta.planned(id, 0);
+  eta.planned("expert_rep0", 0);
+  eta.finished("demos250_rep0_prepared", 0, 0, 100);
+  eta.finished("demos500_rep0_prepared", 0, 0, 220);
+  EXPECT_EQ(eta.data_left(), 2u);
+  EXPECT_NEAR(eta.seconds_left(), 320.0 / 750.0 * 1000.0 + 160.0, 1e-6);
+}
+
 TEST(RunEta, NoMoreJobsThanRunsLeft) {
   RunEta eta(2);
   eta.data_present("d");

@@ -29,19 +29,41 @@ std::string RunEta::kind_of(const std::string& data_id) {
   return data_id.substr(0, data_id.find('_'));
 }
 
+namespace {
+
+// The amount in a kind such as "demos500" (0 if it has none).
+double amount_of(const std::string& kind) {
+  if (kind.rfind("demos", 0) != 0 || kind.size() == 5) return 0;
+  double amount = 0;
+  for (size_t i = 5; i < kind.size(); ++i) {
+    if (kind[i] < '0' || kind[i] > '9') return 0;
+    amount = 10 * amount + (kind[i] - '0');
+  }
+  return amount;
+}
+
+}  // namespace
+
 double RunEta::item_seconds(const std::string& kind) const {
   // An item that took under a second was loaded (made by an earlier
   // process, or found in a shared folder), not made: it says nothing of the
   // cost of the items still to make.
   constexpr double kLoaded = 1.0;
-  double all = 0, of_kind = 0;
+  double all = 0, of_kind = 0, per_amount = 0, amounts = 0;
   size_t n_all = 0, n_kind = 0;
   for (const auto& [id, cost] : made_) {
     if (cost < kLoaded) continue;
     all += cost, ++n_all;
-    if (kind_of(id) == kind) of_kind += cost, ++n_kind;
+    const auto k = kind_of(id);
+    if (k == kind) of_kind += cost, ++n_kind;
+    if (const double a = amount_of(k); a > 0) per_amount += cost, amounts += a;
   }
   if (n_kind > 0) return of_kind / static_cast<double>(n_kind);
+  // An amount not made yet (the visual task's first encoder at 1000
+  // points): its items cost what the made ones cost per point or
+  // demonstration, times its amount (an encoder's steps are fixed and its
+  // batch grows with the points).
+  if (const double a = amount_of(kind); a > 0 && amounts > 0) return per_amount / amounts * a;
   return n_all > 0 ? all / static_cast<double>(n_all) : 0.0;
 }
 

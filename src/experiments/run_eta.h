@@ -38,8 +38,9 @@ class RunEta {
   static std::string kind_of(const std::string& data_id);
   /// Needed, neither present nor made yet.
   bool to_make(const std::string& data_id) const;
-  /// Mean cost of the items of `kind` made so far (of every kind if none
-  /// yet), over those that took a second or more.
+  /// Mean cost of the items of `kind` made so far, over those that took a
+  /// second or more; for a kind not made yet, "demos<N>" costs N times the
+  /// made amounts' cost per unit, any other the mean of every kind.
   double item_seconds(const std::string& kind) const;
 
   int jobs_;
