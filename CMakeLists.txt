@@ -130,6 +130,7 @@ stablebc_add_library(experiments
     src/experiments/paper_report.cpp
     src/experiments/results_folder.cpp
     src/experiments/stability_table.cpp
+    src/experiments/encoder_table.cpp
     src/experiments/stability_survey.cpp
     src/experiments/sweep.cpp
     src/experiments/profile.cpp

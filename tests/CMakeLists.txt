@@ -31,6 +31,7 @@ add_executable(stablebc_tests
   test_algorithms.cpp
   test_stability_report.cpp
   test_stability_survey.cpp
+  test_encoder_table.cpp
   test_sweep.cpp
   test_profile.cpp
   test_run_eta.cpp

@@ -24,6 +24,7 @@
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/results_folder.h"
 #include "stablebc/experiments/run_record.h"
+#include "stablebc/experiments/encoder_table.h"
 #include "stablebc/experiments/stability_table.h"
 #include "stablebc/experiments/summary_report.h"
 #include "stablebc/stats/summary.h"
@@ -289,6 +290,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
 
   std::string sections;
   double cpu = 0, longest = 0;
+  size_t encoder_reports = 0;
   for (const auto& t : results) {
     out.records += t.records.size();
     for (const auto& r : t.records) cpu += run_seconds(r), longest = std::max(longest, run_seconds(r));
@@ -311,6 +313,9 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
       plot_stability(*t.task, surveys.at(t.task->name()), o.from + "/" + figure);
       sections += stability_markdown(*t.task, surveys.at(t.task->name()), figure);
     }
+    const auto encoders = encoder_cells(t.folder, t.records);
+    for (const auto& c : encoders) encoder_reports += c.encoders;
+    sections += encoder_markdown(t.task->name(), t.task->data_unit(), encoders);
     if (survey_left_out[t.task->name()] > 0)
       sections += fmt::format("\nRows of {}/stability.csv left out: {} (their run has no record, or was trained "
                               "again since: another final loss; `stablebc inspect --results` brings the file up to "
@@ -320,7 +325,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   }
 
   std::string md = "# Stable-BC reproduction: the paper's claims against these runs\n\n";
-  md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here{} and nothing else; "
+  md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here{}{} and nothing else; "
                     "the same records give the same report. Statistics: mean +- SEM over repetitions, two-sided "
                     "paired t-tests over repetitions (the algorithms of a repetition share data, initial weights and "
                     "test starts), and for air hockey the paper's repeated-measures ANOVA with the repetitions "
@@ -328,7 +333,10 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
                     out.records, out.tasks,
                     !surveys.empty() ? fmt::format(" (and {} stability survey{}, stability.csv)", surveys.size(),
                                                   surveys.size() > 1 ? "s" : "")
-                                : "");
+                                : "",
+                    encoder_reports > 0 ? fmt::format(", the {} autoencoder reports beside the encoders they name",
+                                                      encoder_reports)
+                                        : "");
   if (!one_task) md += "## Progress\n\n" + profile_progress(results) + "\n";
   md += "## Claims\n\n";
   md += fmt::format("- {} claims checked: {} hold, {} hold where run (some of their amounts not run), {} hold in "

@@ -1,0 +1,113 @@
+#include "stablebc/experiments/encoder_table.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
+#include "stablebc/stats/summary.h"
+
+namespace stablebc::experiments {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct EncoderReport {
+  double train_mse = 0, train_hit = 0, test_mse = 0, test_hit = 0;
+};
+
+double field(const nlohmann::json& j, const char* name, bool share, const std::string& path) {
+  if (!j.contains(name) || !j.at(name).is_number())
+    throw InputError(fmt::format("{}: field '{}' is missing or not a number", path, name));
+  const double v = j.at(name).get<double>();
+  if (!std::isfinite(v) || v < 0 || (share && v > 1))
+    throw InputError(fmt::format("{}: field '{}' is {}, expected {}", path, name, v,
+                                 share ? "a share in [0, 1]" : "a finite error >= 0"));
+  return v;
+}
+
+EncoderReport read_report(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: not a JSON autoencoder report ({})", path, e.what()));
+  }
+  if (!j.is_object()) throw InputError(path + ": not a JSON autoencoder report (expected an object)");
+  return {field(j, "train_reconstruction_mse", false, path), field(j, "train_goal_pixel_hit", true, path),
+          field(j, "test_reconstruction_mse", false, path), field(j, "test_goal_pixel_hit", true, path)};
+}
+
+}  // namespace
+
+std::vector<EncoderCell> encoder_cells(const std::string& folder, const std::vector<RunRecord>& records) {
+  // amount -> the encoders its records name (each once)
+  std::map<int64_t, std::set<std::string>> encoders;
+  for (const auto& r : records) {
+    const auto config = nlohmann::json::parse(r.config_json);
+    if (!config.contains("encoder") || !config.at("encoder").is_string()) continue;
+    const std::string encoder = config.at("encoder").get<std::string>();
+    if (!encoder.empty()) encoders[r.key.demos].insert(encoder);
+  }
+  std::vector<EncoderCell> cells;
+  for (const auto& [demos, paths] : encoders) {
+    EncoderCell c;
+    c.demos = demos;
+    std::vector<double> train_mse, train_hit, test_mse, test_hit;
+    for (const auto& encoder : paths) {
+      // A record keeps paths inside its results folder relative to it.
+      const fs::path model = fs::path(encoder).is_absolute() ? fs::path(encoder) : fs::path(folder) / encoder;
+      const std::string report = (model.parent_path() / "autoencoder_report.json").string();
+      if (!fs::exists(report)) {
+        ++c.missing;
+        continue;
+      }
+      const auto e = read_report(report);
+      train_mse.push_back(e.train_mse), train_hit.push_back(100 * e.train_hit);
+      test_mse.push_back(e.test_mse), test_hit.push_back(100 * e.test_hit);
+    }
+    c.encoders = train_mse.size();
+    if (c.encoders > 0) {
+      c.train_mse = stats::mean(train_mse), c.train_mse_sem = stats::sem(train_mse);
+      c.train_hit = stats::mean(train_hit), c.train_hit_sem = stats::sem(train_hit);
+      c.test_mse = stats::mean(test_mse), c.test_mse_sem = stats::sem(test_mse);
+      c.test_hit = stats::mean(test_hit), c.test_hit_sem = stats::sem(test_hit);
+    }
+    cells.push_back(c);
+  }
+  return cells;
+}
+
+std::string encoder_markdown(const std::string& task, const std::string& unit, const std::vector<EncoderCell>& cells) {
+  if (cells.empty()) return "";
+  std::string md = fmt::format(
+      "\n### {}: the encoders, on their training images and on fresh ones\n\n"
+      "From the `autoencoder_report.json` beside each encoder the records name (one per amount and "
+      "repetition, shared by the algorithms), mean +- SEM over encoders: the mean squared pixel error of the "
+      "reconstruction, and how often the decoded image's brightest pixel is the goal pixel.\n\n"
+      "| {} | encoders | training images: error | goal pixel | fresh images: error | goal pixel |\n"
+      "|---|---|---|---|---|---|\n",
+      task, unit);
+  size_t missing = 0;
+  for (const auto& c : cells) {
+    missing += c.missing;
+    if (c.encoders == 0) {
+      md += fmt::format("| {} | 0 | | | | |\n", c.demos);
+      continue;
+    }
+    md += fmt::format("| {} | {} | {:.3g} +- {:.2g} | {:.1f} +- {:.1f} % | {:.3g} +- {:.2g} | {:.1f} +- {:.1f} % |\n",
+                      c.demos, c.encoders, c.train_mse, c.train_mse_sem, c.train_hit, c.train_hit_sem, c.test_mse,
+                      c.test_mse_sem, c.test_hit, c.test_hit_sem);
+  }
+  if (missing > 0)
+    md += fmt::format("\nEncoders named by records whose report is not there: {} (left out above).\n", missing);
+  return md;
+}
+
+}  // namespace stablebc::experiments
