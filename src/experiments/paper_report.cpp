@@ -227,8 +227,9 @@ std::string short_claims_beside_survey(const std::vector<TaskResults>& results,
         const auto c = std::find_if(cells.begin(), cells.end(),
                                     [&](const StabilityCell& x) { return x.algorithm == alg && x.demos == d; });
         return c == cells.end() ? name + " not surveyed"
-                                : fmt::format("{} {:.1f}% stable rows, median max Re eig(A1) {:.3f}", name, c->share,
-                                              c->median);
+                                : fmt::format("{} {:.1f}% stable rows, median max Re eig(A1) {:.3f}{}", name,
+                                              c->share, c->median,
+                                              c->a2 > 0 ? fmt::format(", median ||A2|| {:.3g}", c->a2) : "");
       };
       parts += fmt::format("{}{}: {} vs {}", parts.empty() ? "" : "; ", d, of(claim.algorithm), of(claim.baseline));
     }

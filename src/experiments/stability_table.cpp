@@ -100,31 +100,39 @@ std::vector<StabilityCell> stability_cells(const tasks::Task& task, const std::v
   for (const auto& a : task.algorithms())
     for (const auto& [cell, runs] : cells) {
       if (cell.first != a) continue;
-      std::vector<double> share, median;
-      for (const auto* r : runs) share.push_back(100 * r->stable_fraction), median.push_back(r->max_real_eig_median);
+      std::vector<double> share, median, a2;
+      for (const auto* r : runs)
+        share.push_back(100 * r->stable_fraction), median.push_back(r->max_real_eig_median),
+            a2.push_back(r->a2_norm_median);
       out.push_back({a, cell.second, runs.size(), stats::mean(share), stats::sem(share), stats::mean(median),
-                     stats::sem(median)});
+                     stats::sem(median), stats::mean(a2), stats::sem(a2)});
     }
   return out;
 }
 
 std::string stability_markdown(const tasks::Task& task, const std::vector<StabilityRow>& rows,
                                const std::string& figure) {
+  const auto cells = stability_cells(task, rows);
+  const bool with_a2 = std::any_of(cells.begin(), cells.end(), [](const StabilityCell& c) { return c.a2 > 0; });
   std::string table;
-  for (const auto& c : stability_cells(task, rows))
-    table += fmt::format("| {} | {} | {:.1f} +- {:.1f} | {:.3f} +- {:.3f} | {} |\n",
+  for (const auto& c : cells)
+    table += fmt::format("| {} | {} | {:.1f} +- {:.1f} | {:.3f} +- {:.3f} | {}{} |\n",
                          algorithms::find_algorithm(c.algorithm).label, c.demos, c.share, c.share_sem, c.median,
-                         c.median_sem, c.runs);
+                         c.median_sem, with_a2 ? fmt::format("{:.3g} +- {:.2g} | ", c.a2, c.a2_sem) : "", c.runs);
   if (table.empty()) return "";
   return fmt::format(
       "\n### {}: local stability at the expert's states\n\n"
       "From stability.csv (`stablebc inspect --results`): every policy's closed-loop A1 = df/dx + df/du dpi/dx on "
       "the demonstrations its repetition drew for BC, so the algorithms of a repetition are compared on the same "
       "states. Mean +- SEM over repetitions of the share of rows where every eigenvalue of A1 has a negative real "
-      "part, and of the median over rows of max Re eig(A1) (negative: the policy pulls the robot back there).\n\n"
-      "{}| algorithm | {} | stable rows (%) | median max Re eig(A1) | runs |\n|---|---|---|---|---|\n{}",
-      task.name(), figure.empty() ? "" : fmt::format("![{}: local stability against {}]({})\n\n", task.name(), task.data_unit(), figure),
-      task.data_unit(), table);
+      "part, and of the median over rows of max Re eig(A1) (negative: the policy pulls the robot back there){}.\n\n"
+      "{}| algorithm | {} | stable rows (%) | median max Re eig(A1) | {}runs |\n|---|---|---|---|{}---|\n{}",
+      task.name(),
+      with_a2 ? ", and of the median over rows of ||A2||_F = ||dpi/dy|| (how strongly the action answers the "
+                "environment's state)"
+              : "",
+      figure.empty() ? "" : fmt::format("![{}: local stability against {}]({})\n\n", task.name(), task.data_unit(), figure),
+      task.data_unit(), with_a2 ? "median ||A2|| | " : "", with_a2 ? "---|" : "", table);
 }
 
 void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& rows, const std::string& png_path) {

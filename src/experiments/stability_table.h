@@ -46,19 +46,22 @@ std::vector<StabilityRow> read_stability_csv(const std::string& path);
 std::vector<StabilityRow> current_rows(const std::vector<StabilityRow>& rows, const std::vector<RunRecord>& records,
                                        size_t* left_out);
 
-/// Mean and SEM over repetitions of the stable-row share (in percent) and of
-/// the median max Re eig(A1), per algorithm and amount; the task's
-/// algorithms in its order, rows of other algorithms left out.
+/// Mean and SEM over repetitions of the stable-row share (in percent), of
+/// the median max Re eig(A1) and of the median ||A2||_F, per algorithm and
+/// amount; the task's algorithms in its order, rows of other algorithms
+/// left out.
 struct StabilityCell {
   std::string algorithm;
   int64_t demos = 0;
   size_t runs = 0;
   double share = 0, share_sem = 0, median = 0, median_sem = 0;
+  double a2 = 0, a2_sem = 0;  ///< 0 where the state has no environment part y
 };
 std::vector<StabilityCell> stability_cells(const tasks::Task& task, const std::vector<StabilityRow>& rows);
 
 /// A markdown section: per algorithm and amount, the mean +- SEM over
-/// repetitions of the stable-row share and of the median max Re eig(A1);
+/// repetitions of the stable-row share, of the median max Re eig(A1) and,
+/// where some policy depends on y, of the median ||A2||_F = ||dpi/dy||;
 /// `figure` (a path relative to the page; may be empty) is shown above the table.
 std::string stability_markdown(const tasks::Task& task, const std::vector<StabilityRow>& rows,
                                const std::string& figure = "");
