@@ -101,7 +101,7 @@ TEST(StabilityTable, MarkdownAveragesOverRepetitions) {
   EXPECT_NE(md.find("| BC | 5 | 60.0 +- 10.0 | -0.200 +- 0.100 | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| Stable-BC | 5 | 100.0 +- 0.0 | -0.050 +- 0.000 | 1 |"), std::string::npos) << md;
   EXPECT_EQ(stability_markdown(task, {}), "");
-  EXPECT_EQ(md.find("||A2||"), std::string::npos) << md;  // no policy depends on y here
+  EXPECT_EQ(md.find("norm of A2"), std::string::npos) << md;  // no policy depends on y here
 }
 
 TEST(StabilityTable, TheSensitivityToTheEnvironmentIsShownWhereThereIsOne) {
@@ -110,7 +110,7 @@ TEST(StabilityTable, TheSensitivityToTheEnvironmentIsShownWhereThereIsOne) {
                                           {{"bc", 5, 1}, 0, 40, 0.7, 0.7, -0.3, 0, 0.04},
                                           {{"stable_bc", 5, 0}, 0, 40, 1.0, 1.0, -0.05, 0, 0.01}};
   const auto md = stability_markdown(task, rows);
-  EXPECT_NE(md.find("| median max Re eig(A1) | median ||A2|| | runs |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| median max Re eig(A1) | median norm of A2 | runs |"), std::string::npos) << md;
   EXPECT_NE(md.find("| BC | 5 | 60.0 +- 10.0 | -0.200 +- 0.100 | 0.03 +- 0.01 | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| Stable-BC | 5 | 100.0 +- 0.0 | -0.050 +- 0.000 | 0.01 +- 0 | 1 |"), std::string::npos) << md;
 }

@@ -128,11 +128,11 @@ std::string stability_markdown(const tasks::Task& task, const std::vector<Stabil
       "part, and of the median over rows of max Re eig(A1) (negative: the policy pulls the robot back there){}.\n\n"
       "{}| algorithm | {} | stable rows (%) | median max Re eig(A1) | {}runs |\n|---|---|---|---|{}---|\n{}",
       task.name(),
-      with_a2 ? ", and of the median over rows of ||A2||_F = ||dpi/dy|| (how strongly the action answers the "
+      with_a2 ? ", and of the median over rows of the norm of A2, ||dpi/dy||_F (how strongly the action answers the "
                 "environment's state)"
               : "",
       figure.empty() ? "" : fmt::format("![{}: local stability against {}]({})\n\n", task.name(), task.data_unit(), figure),
-      task.data_unit(), with_a2 ? "median ||A2|| | " : "", with_a2 ? "---|" : "", table);
+      task.data_unit(), with_a2 ? "median norm of A2 | " : "", with_a2 ? "---|" : "", table);
 }
 
 void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& rows, const std::string& png_path) {
