@@ -52,7 +52,8 @@ stablebc_add_library(core
     src/training/demo_data.cpp
     src/training/stability_report.cpp
     src/training/train_run.cpp
-    src/training/autoencoder_training.cpp)
+    src/training/autoencoder_training.cpp
+    src/training/autoencoder_report_file.cpp)
 # std::sqrt without errno lets the fused Adam loop vectorise (it never sees a
 # negative argument: the second moment is a sum of squares).
 set_source_files_properties(src/training/fused_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -7,6 +7,7 @@
 
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/encoder_table.h"
+#include "stablebc/training/autoencoder_report_file.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {
@@ -26,11 +27,22 @@ RunRecord record(const std::string& alg, int64_t demos, int64_t rep, const std::
 void write_report(const TempDir& dir, const std::string& name, double train_mse, double train_hit, double test_mse,
                   double test_hit) {
   std::filesystem::create_directories(dir.file("data/" + name));
-  write_file(dir.file("data/" + name + "/autoencoder_report.json"),
-             "{\"train_reconstruction_mse\": " + std::to_string(train_mse) +
-                 ", \"train_goal_pixel_hit\": " + std::to_string(train_hit) +
-                 ", \"test_reconstruction_mse\": " + std::to_string(test_mse) +
-                 ", \"test_goal_pixel_hit\": " + std::to_string(test_hit) + "}\n");
+  training::write_autoencoder_report_file(dir.file("data/" + name + "/" + training::kAutoencoderReportFile),
+                                          {4000, 100, 1000, train_mse, test_mse, train_hit, test_hit});
+}
+
+TEST(EncoderTable, AReportReadsBackAsWritten) {
+  TempDir dir;
+  const training::AutoencoderReportFile written{4000, 250, 1000, 0.3125, 110.25, 1.0, 0.431};
+  training::write_autoencoder_report_file(dir.file("r.json"), written);
+  const auto read = training::read_autoencoder_report_file(dir.file("r.json"));
+  EXPECT_EQ(read.epochs, 4000);
+  EXPECT_EQ(read.train_images, 250);
+  EXPECT_EQ(read.test_images, 1000);
+  EXPECT_EQ(read.train_mse, 0.3125);
+  EXPECT_EQ(read.test_mse, 110.25);
+  EXPECT_EQ(read.train_goal_pixel_hit, 1.0);
+  EXPECT_EQ(read.test_goal_pixel_hit, 0.431);
 }
 
 TEST(EncoderTable, EachEncoderCountsOnceAndAmountsAreApart) {

@@ -91,11 +91,17 @@ TEST(StabilityTable, OnlyRowsOfRecordedRunsWithTheirFinalLossAreCurrent) {
   EXPECT_EQ(left_out, 2u);
 }
 
+// Two BC repetitions and one Stable-BC at 5 demonstrations, with these
+// median norms of A2.
+std::vector<StabilityRow> three_runs(double a2_bc0, double a2_bc1, double a2_stable) {
+  return {{{"bc", 5, 0}, 0, 40, 0.5, 0.5, -0.1, 0, a2_bc0},
+          {{"bc", 5, 1}, 0, 40, 0.7, 0.7, -0.3, 0, a2_bc1},
+          {{"stable_bc", 5, 0}, 0, 40, 1.0, 1.0, -0.05, 0, a2_stable}};
+}
+
 TEST(StabilityTable, MarkdownAveragesOverRepetitions) {
   tasks::IntersectionTask task;
-  const std::vector<StabilityRow> rows = {{{"bc", 5, 0}, 0, 40, 0.5, 0.5, -0.1, 0, 0},
-                                          {{"bc", 5, 1}, 0, 40, 0.7, 0.7, -0.3, 0, 0},
-                                          {{"stable_bc", 5, 0}, 0, 40, 1.0, 1.0, -0.05, 0, 0}};
+  const auto rows = three_runs(0, 0, 0);
   const auto md = stability_markdown(task, rows);
   // mean 60 %, SEM of (50, 70) = 10; median eig mean -0.2, SEM 0.1
   EXPECT_NE(md.find("| BC | 5 | 60.0 +- 10.0 | -0.200 +- 0.100 | 2 |"), std::string::npos) << md;
@@ -106,9 +112,7 @@ TEST(StabilityTable, MarkdownAveragesOverRepetitions) {
 
 TEST(StabilityTable, TheSensitivityToTheEnvironmentIsShownWhereThereIsOne) {
   tasks::IntersectionTask task;
-  const std::vector<StabilityRow> rows = {{{"bc", 5, 0}, 0, 40, 0.5, 0.5, -0.1, 0, 0.02},
-                                          {{"bc", 5, 1}, 0, 40, 0.7, 0.7, -0.3, 0, 0.04},
-                                          {{"stable_bc", 5, 0}, 0, 40, 1.0, 1.0, -0.05, 0, 0.01}};
+  const auto rows = three_runs(0.02, 0.04, 0.01);
   const auto md = stability_markdown(task, rows);
   EXPECT_NE(md.find("| median max Re eig(A1) | median norm of A2 | runs |"), std::string::npos) << md;
   EXPECT_NE(md.find("| BC | 5 | 60.0 +- 10.0 | -0.200 +- 0.100 | 0.03 +- 0.01 | 2 |"), std::string::npos) << md;

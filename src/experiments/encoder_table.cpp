@@ -2,49 +2,17 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
-#include "stablebc/common/atomic_file.h"
-#include "stablebc/common/error.h"
 #include "stablebc/stats/summary.h"
+#include "stablebc/training/autoencoder_report_file.h"
 
 namespace stablebc::experiments {
 namespace fs = std::filesystem;
-
-namespace {
-
-struct EncoderReport {
-  double train_mse = 0, train_hit = 0, test_mse = 0, test_hit = 0;
-};
-
-double field(const nlohmann::json& j, const char* name, bool share, const std::string& path) {
-  if (!j.contains(name) || !j.at(name).is_number())
-    throw InputError(fmt::format("{}: field '{}' is missing or not a number", path, name));
-  const double v = j.at(name).get<double>();
-  if (!std::isfinite(v) || v < 0 || (share && v > 1))
-    throw InputError(fmt::format("{}: field '{}' is {}, expected {}", path, name, v,
-                                 share ? "a share in [0, 1]" : "a finite error >= 0"));
-  return v;
-}
-
-EncoderReport read_report(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_text_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: not a JSON autoencoder report ({})", path, e.what()));
-  }
-  if (!j.is_object()) throw InputError(path + ": not a JSON autoencoder report (expected an object)");
-  return {field(j, "train_reconstruction_mse", false, path), field(j, "train_goal_pixel_hit", true, path),
-          field(j, "test_reconstruction_mse", false, path), field(j, "test_goal_pixel_hit", true, path)};
-}
-
-}  // namespace
 
 std::vector<EncoderCell> encoder_cells(const std::string& folder, const std::vector<RunRecord>& records) {
   // amount -> the encoders its records name (each once)
@@ -63,14 +31,14 @@ std::vector<EncoderCell> encoder_cells(const std::string& folder, const std::vec
     for (const auto& encoder : paths) {
       // A record keeps paths inside its results folder relative to it.
       const fs::path model = fs::path(encoder).is_absolute() ? fs::path(encoder) : fs::path(folder) / encoder;
-      const std::string report = (model.parent_path() / "autoencoder_report.json").string();
+      const std::string report = (model.parent_path() / training::kAutoencoderReportFile).string();
       if (!fs::exists(report)) {
         ++c.missing;
         continue;
       }
-      const auto e = read_report(report);
-      train_mse.push_back(e.train_mse), train_hit.push_back(100 * e.train_hit);
-      test_mse.push_back(e.test_mse), test_hit.push_back(100 * e.test_hit);
+      const auto e = training::read_autoencoder_report_file(report);
+      train_mse.push_back(e.train_mse), train_hit.push_back(100 * e.train_goal_pixel_hit);
+      test_mse.push_back(e.test_mse), test_hit.push_back(100 * e.test_goal_pixel_hit);
     }
     c.encoders = train_mse.size();
     if (c.encoders > 0) {

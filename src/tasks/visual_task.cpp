@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <vector>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
@@ -17,6 +16,7 @@
 #include "stablebc/common/random.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/summary.h"
+#include "stablebc/training/autoencoder_report_file.h"
 
 namespace stablebc::tasks {
 namespace {
@@ -155,14 +155,10 @@ void VisualTask::prepare(training::TrainRunConfig& config, const datasets::Datas
   const auto test = collect(c_.autoencoder_test_images, derive_seed(config.seed, SeedPurpose::kAutoencoderTest), nullptr);
   const auto on_train = training::evaluate_autoencoder(ae, demos.y);
   const auto on_test = training::evaluate_autoencoder(ae, test.y);
-  const nlohmann::json report = {{"train_images", on_train.images},
-                                 {"epochs", options.epochs},
-                                 {"train_reconstruction_mse", on_train.mse},
-                                 {"train_goal_pixel_hit", on_train.goal_pixel_hit},
-                                 {"test_images", on_test.images},
-                                 {"test_reconstruction_mse", on_test.mse},
-                                 {"test_goal_pixel_hit", on_test.goal_pixel_hit}};
-  write_text_atomically(work_dir + "/autoencoder_report.json", report.dump(2) + "\n");
+  training::write_autoencoder_report_file(
+      work_dir + "/" + training::kAutoencoderReportFile,
+      {options.epochs, on_train.images, on_test.images, on_train.mse, on_test.mse, on_train.goal_pixel_hit,
+       on_test.goal_pixel_hit});
   models::save_autoencoder(ae, path);  // last: its presence means "done"
   if (log)
     *log << fmt::format("[autoencoder] reconstruction mse {:.4g} (train) / {:.4g} (test, {} fresh images); "
