@@ -51,6 +51,7 @@ stablebc_add_library(core
     src/training/checkpoint.cpp
     src/training/demo_data.cpp
     src/training/stability_report.cpp
+    src/training/train_settings.cpp
     src/training/train_run.cpp
     src/training/autoencoder_training.cpp
     src/training/autoencoder_report_file.cpp)
@@ -121,9 +122,15 @@ stablebc_add_library(experiments
   HEADER_DIRS src/experiments
   SOURCES
     src/experiments/run_record.cpp
+    src/experiments/grid_settings.cpp
+    src/experiments/experiment_folder.cpp
     src/experiments/data_plan.cpp
+    src/experiments/run_grid.cpp
+    src/experiments/grid_run.cpp
+    src/experiments/run_pool.cpp
     src/experiments/reproduce.cpp
     src/experiments/job_lists.cpp
+    src/experiments/markdown.cpp
     src/experiments/cells.cpp
     src/experiments/summary_report.cpp
     src/experiments/claims.cpp
@@ -188,7 +195,7 @@ include(CMakePackageConfigHelpers)
 set(STABLEBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/StableBC)
 configure_package_config_file(cmake/StableBCConfig.cmake.in
   ${PROJECT_BINARY_DIR}/StableBCConfig.cmake INSTALL_DESTINATION ${STABLEBC_CMAKE_DIR})
-# 0.x: a new minor version may change the API, so only 0.2.* satisfies 0.2.
+# 0.x: a new minor version may change the API, so only 0.5.* satisfies 0.5.
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/StableBCConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/StableBCConfig.cmake

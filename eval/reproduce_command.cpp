@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -13,9 +14,11 @@
 #include "src/cli/commands.h"
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/profile.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {
@@ -75,7 +78,7 @@ void run_reproduce(ReproduceArgs a) {
   if (use("--rollouts")) o.rollouts = a.options.rollouts;
   if (use("--epochs")) o.epochs = a.options.epochs;
   if (use("--seed")) o.seed = a.options.seed;
-  if (!a.set.empty()) o.training = experiments::training_settings_from(a.set, o.training);
+  if (!a.set.empty()) o.training = training::settings_from_assignments(a.set, o.training);
   if (use("--subject-draw")) o.subject_draw = tasks::parse_draw(a.subject_draw);
   o.jobs = a.options.jobs;
   o.shared_data = a.options.shared_data;
@@ -108,7 +111,12 @@ void run_reproduce(ReproduceArgs a) {
   o.out_dir = a.out.empty() ? "results/" + task->name() : a.out;
   if (o.paper_curve.empty() && !task->info().paper_curve.empty())
     o.paper_curve = reference_data_dir() + "/" + task->info().paper_curve;
-  experiments::reproduce(*task, o, std::cout);
+  const auto start = std::chrono::steady_clock::now();
+  const auto records = experiments::reproduce(*task, o, std::cout);
+  // One job of a job list, its job lists or its data alone: the summary is the gathering run's.
+  if (!o.only.empty() || !o.emit_jobs.empty() || o.data_only) return;
+  experiments::write_summary(*task, o.out_dir, records, o.paper_curve, std::cout);
+  std::cout << fmt::format("[reproduce] finished in {}\n", format_duration(seconds_since(start)));
 }
 
 }  // namespace

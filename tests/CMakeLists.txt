@@ -1,44 +1,12 @@
 find_package(GTest REQUIRED)
 
+# Tests by area: tests/<area>/test_<unit>.cpp mirrors the source folder it
+# tests (src/<area>, models, datasets); a new test file is picked up.
+file(GLOB STABLEBC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 add_executable(stablebc_tests
   support/test_support.cpp
-  test_dataset_csv.cpp
-  test_dataset_json.cpp
-  test_batching.cpp
-  test_closed_loop_jacobian.cpp
-  test_eigen_term.cpp
-  test_hurwitz.cpp
-  test_stable_bc_loss.cpp
-  test_golden_loss.cpp
-  test_trainer.cpp
-  test_fused_adam.cpp
-  test_torchscript_export.cpp
-  test_intersection.cpp
-  test_ccil.cpp
-  test_stats.cpp
-  test_reproduce.cpp
-  test_quadrotor.cpp
-  test_visual.cpp
-  test_air_hockey_sim.cpp
-  test_air_hockey_task.cpp
-  test_rm_anova.cpp
-  test_zip_archive.cpp
-  test_atomic_file.cpp
-  test_folder_lock.cpp
-  test_fuzz_regressions.cpp
-  test_gnuplot.cpp
-  test_settings.cpp
-  test_algorithms.cpp
-  test_stability_report.cpp
-  test_stability_survey.cpp
-  test_encoder_table.cpp
-  test_sweep.cpp
-  test_profile.cpp
-  test_run_eta.cpp
-  test_shell_quote.cpp
-  test_duration.cpp
-  test_claims.cpp
-  test_html_page.cpp
+  support/small_grid.cpp
+  ${STABLEBC_TEST_SOURCES}
   fuzz/fuzz_targets.cpp
 )
 target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen

@@ -1,6 +1,6 @@
-// `stablebc demo`: the README's no-argument main job until the paper's tasks
-// land: make a small reaching dataset, train BC and Stable-BC on it, print the
-// loss curves and the local stability of both policies.
+// `stablebc demo`: a toy to try the tools on without any paper data: make a
+// small reaching dataset, train BC and Stable-BC on it, print the loss curves
+// and the local stability of both policies.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <torch/types.h>
@@ -39,7 +39,7 @@ void run_demo(const DemoArgs& a) {
   for (const std::string alg : {"bc", "stable_bc"}) {
     training::TrainRunConfig c;
     c.task = "demo";
-    c.algorithm = alg;
+    c.loss = training::parse_loss(alg);
     c.seed = a.seed;
     c.trainer.epochs = a.epochs;
     c.trainer.lr = 1e-3;

@@ -22,39 +22,17 @@
 namespace stablebc::cli {
 namespace {
 
-// The generic settings (no --task): the library's defaults, named once in
-// training/train_run.h and training/trainer.h.
-const training::TrainRunConfig& generic_defaults() {
-  static const training::TrainRunConfig c;
-  return c;
-}
-
-std::string join(const std::vector<int64_t>& v) {
-  std::string s;
-  for (auto x : v) s += (s.empty() ? "" : ",") + std::to_string(x);
-  return s;
-}
-
 struct TrainArgs {
   std::string task, data, out = "results/train", autoencoder, config;
-  std::string alg = "bc", dynamics = generic_defaults().dynamics, ccil_dynamics = "known";
-  std::string hidden = join(generic_defaults().hidden);
-  std::string activation = models::to_string(generic_defaults().activation);
-  std::string normalization = training::to_string(generic_defaults().normalization);
-  std::string reduction = loss::to_string(generic_defaults().trainer.loss.eigen.reduction);
-  std::string stability = loss::to_string(generic_defaults().trainer.loss.eigen.stability);
+  std::string alg = "bc", ccil_dynamics = "known";
   std::string subject_draw = tasks::to_string(tasks::Draw::kWithReplacement);
-  double stability_dt = generic_defaults().trainer.loss.eigen.dt, margin = generic_defaults().trainer.loss.eigen.margin;
-  bool model_based = generic_defaults().model_based, resume = false;
-  double lambda1 = generic_defaults().trainer.loss.lambda_a2, lambda2 = generic_defaults().trainer.loss.lambda_eig;
-  double lr = generic_defaults().trainer.lr, weight_decay = generic_defaults().trainer.weight_decay;
-  double val_fraction = generic_defaults().val_fraction;
-  int64_t epochs = generic_defaults().trainer.epochs, batch_size = generic_defaults().trainer.batch_size;
-  int64_t log_every = generic_defaults().trainer.log_every;
-  int64_t checkpoint_every = generic_defaults().trainer.checkpoint_every, demos = 0, seconds = 0;
-  uint64_t seed = generic_defaults().seed;
-  std::map<std::string, CLI::Option*> flags;  // to tell given flags from defaults
-  bool given(const std::string& name) const { return flags.at(name)->count() > 0; }
+  bool resume = false, model_based = false;
+  int64_t demos = 0, seconds = 0;
+  // The training settings' flags (training/train_settings.h), by config.json key.
+  std::map<std::string, std::string> values;
+  std::map<std::string, CLI::Option*> options;
+  CLI::Option* alg_option = nullptr;
+  bool given(const std::string& key) const { return options.at(key)->count() > 0; }
 };
 
 // A --config file: its text, and the task and algorithm it names.
@@ -66,17 +44,18 @@ ConfigFile read_config(const std::string& path) {
   ConfigFile f;
   f.text = read_text_file(path);
   // The library's reader, over a blank config: what it leaves in task and
-  // label is what the file names (it checks the whole file on the way).
+  // algorithm is what the file names (it checks the whole file on the way).
   training::TrainRunConfig named;
   named.task.clear();
   training::apply_config_json(named, f.text, path);
   f.task = named.task;
-  f.algorithm = named.algorithm_label;
+  f.algorithm = named.algorithm;
   return f;
 }
 
 // Settings in three layers: the task's defaults (or the library's) for the
-// algorithm, then the --config file, then the flags given on the command line.
+// algorithm, then the --config file, then the flags given on the command
+// line, each read by the settings' one schema.
 training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, const std::string& alg,
                                  const ConfigFile* file) {
   training::TrainRunConfig c;
@@ -92,41 +71,10 @@ training::TrainRunConfig resolve(const TrainArgs& a, const tasks::Task* task, co
   if (file) {
     training::apply_config_json(c, file->text, a.config);
     // The algorithm trained (the flag's, or the learned-dynamics variant) over the file's name.
-    if (alg != file->algorithm) {
-      if (task) {
-        task->algorithm(alg).configure(c);
-      } else {
-        algorithms::find_algorithm(alg).configure(c);
-      }
-    }
+    if (alg != file->algorithm) (task ? task->algorithm(alg) : algorithms::find_algorithm(alg)).configure(c);
   }
-  // Without a task or a file every default applies; otherwise only what the user gave.
-  auto use = [&](const char* name) { return (!task && !file) || a.given(name); };
-  if (use("--dynamics")) c.dynamics = a.dynamics;
-  if (use("--model-based")) c.model_based = a.model_based;
-  if (use("--hidden")) c.hidden = parse_int_list(a.hidden, "--hidden");
-  if (use("--activation")) c.activation = models::parse_activation(a.activation);
-  if (use("--normalize")) {
-    c.normalization = training::parse_normalization(a.normalization);
-    if (file || task) {
-      c.input_mean.clear();
-      c.input_std.clear();
-    }
-  }
-  if (use("--reduction")) c.trainer.loss.eigen.reduction = loss::parse_reduction(a.reduction);
-  if (use("--stability")) c.trainer.loss.eigen.stability = loss::parse_stability(a.stability);
-  if (use("--stability-dt")) c.trainer.loss.eigen.dt = a.stability_dt;
-  if (use("--margin")) c.trainer.loss.eigen.margin = a.margin;
-  if (use("--lambda1")) c.trainer.loss.lambda_a2 = a.lambda1;
-  if (use("--lambda2")) c.trainer.loss.lambda_eig = a.lambda2;
-  if (use("--lr")) c.trainer.lr = a.lr;
-  if (use("--weight-decay")) c.trainer.weight_decay = a.weight_decay;
-  if (use("--epochs")) c.trainer.epochs = a.epochs;
-  if (use("--batch-size")) c.trainer.batch_size = a.batch_size;
-  if (use("--log-every")) c.trainer.log_every = a.log_every;
-  if (use("--checkpoint-every")) c.trainer.checkpoint_every = a.checkpoint_every;
-  if (use("--val-fraction")) c.val_fraction = a.val_fraction;
-  if (use("--seed")) c.seed = a.seed;
+  for (const auto& flag : training::setting_flags())
+    if (a.given(flag.key)) training::apply_flag(c, flag, flag.is_switch ? "" : a.values.at(flag.key));
   c.resume = a.resume;
   c.out_dir = a.out;
   return c;
@@ -142,7 +90,7 @@ void run_train(TrainArgs a) {
     task_name = file->task;
   }
   std::string alg = a.alg;
-  if (file && !a.given("--alg") && !file->algorithm.empty()) alg = file->algorithm;
+  if (file && a.alg_option->count() == 0 && !file->algorithm.empty()) alg = file->algorithm;
   alg = algorithms::with_ccil_dynamics(alg, a.ccil_dynamics);
   const auto task = task_name.empty() ? nullptr : tasks::make_task(task_name);
   auto config = resolve(a, task.get(), alg, file.get());
@@ -159,7 +107,7 @@ void run_train(TrainArgs a) {
     const auto* rounds = task->round_collection();
     if (!rounds) throw UsageError("task " + task->name() + " cannot collect the rounds that --alg " + alg + " needs");
     // The learners train as long as the policy when --epochs or the file says so.
-    const int64_t learner_epochs = a.given("--epochs") || file ? config.trainer.epochs : 0;
+    const int64_t learner_epochs = a.given("epochs") || file ? config.trainer.epochs : 0;
     data = rounds->collect_rounds(rounds->rounds_for(a.demos), config.seed, a.out + "/" + alg, learner_epochs,
                                   &std::cout);
     datasets::save_csv(data, a.out + "/" + alg + "_data.csv");
@@ -195,7 +143,6 @@ void run_train(TrainArgs a) {
 void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "Train a BC or Stable-BC policy on a dataset");
-  auto& f = a->flags;
   cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)");
   cmd->add_option("--autoencoder", a->autoencoder,
                   "Visual: a trained autoencoder.pt to reuse (default: train one into OUT)");
@@ -210,56 +157,23 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::IsMember(tasks::task_list()));
   std::string alg_help = "Algorithm (bc and stable_bc need no --task; the others a task that offers them):";
   for (const auto& alg : algorithms::all_algorithms()) alg_help += "\n  " + alg.name + ": " + alg.description;
-  f["--alg"] = cmd->add_option("--alg", a->alg, alg_help)
-                   ->capture_default_str();
+  a->alg_option = cmd->add_option("--alg", a->alg, alg_help)->capture_default_str();
   cmd->add_option("--config", a->config,
                   "Settings as JSON (a run's config.json); flags given here override them");
   cmd->add_option("--ccil-dynamics", a->ccil_dynamics,
                   "With --alg ccil or ccil_stable_bc: known dynamics (the reference) or a learned model")
       ->check(CLI::IsMember({"known", "learned"}))->capture_default_str();
-  f["--model-based"] = cmd->add_flag("--model-based", a->model_based,
-                                     "Stable-BC in its model-based form (paper Eq. 7); with no y "
-                                     "columns both forms coincide");
-  f["--dynamics"] = cmd->add_option("--dynamics", a->dynamics, "Robot dynamics x_dot = f(x, u)")
-                        ->check(CLI::IsMember(dynamics::dynamics_list()))
-                        ->capture_default_str();
-  f["--lambda1"] = cmd->add_option("--lambda1", a->lambda1, "Weight of ||A2||_F (model-free)")
-                       ->check(non_negative())->capture_default_str();
-  f["--lambda2"] = cmd->add_option("--lambda2,--lambda", a->lambda2, "Weight of the eigenvalue term")
-                       ->check(non_negative())->capture_default_str();
-  f["--reduction"] = cmd->add_option("--reduction", a->reduction, "Batch reduction of the eigenvalue term")
-                         ->check(CLI::IsMember({"sum", "mean"}))->capture_default_str();
-  f["--stability"] = cmd->add_option("--stability", a->stability,
-                                     "Stability criterion: continuous (Re eig(A) < 0, the paper's) or discrete "
-                                     "(|eig(I + dt A)| < 1 - margin)")
-                         ->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
-  f["--stability-dt"] = cmd->add_option("--stability-dt", a->stability_dt,
-                                        "Discrete criterion: the control step dt (default: the task's)")
-                            ->check(positive())->capture_default_str();
-  f["--margin"] = cmd->add_option("--margin", a->margin, "Discrete criterion: the radius is 1 - margin")
-                      ->check(CLI::Range(0.0, 0.999999))->capture_default_str();
-  f["--epochs"] = cmd->add_option("--epochs", a->epochs, "Training epochs")
-                      ->check(positive())->capture_default_str();
-  f["--lr"] = cmd->add_option("--lr", a->lr, "Adam learning rate")->check(positive())->capture_default_str();
-  f["--weight-decay"] = cmd->add_option("--weight-decay", a->weight_decay, "Adam weight decay")
-                            ->check(non_negative())->capture_default_str();
-  f["--batch-size"] = cmd->add_option("--batch-size", a->batch_size, "Rows per step (0: training rows / 10)")
-                          ->check(non_negative())->capture_default_str();
-  f["--hidden"] = cmd->add_option("--hidden", a->hidden, "Hidden layer widths")->capture_default_str();
-  f["--activation"] = cmd->add_option("--activation", a->activation, "Hidden activation")
-                          ->check(CLI::IsMember({"relu", "tanh"}))->capture_default_str();
-  f["--normalize"] = cmd->add_option("--normalize", a->normalization,
-                                     "Input normalisation: per-column mean/std of the data, or none")
-                         ->check(CLI::IsMember({"data", "none"}))->capture_default_str();
-  f["--val-fraction"] = cmd->add_option("--val-fraction", a->val_fraction,
-                                        "Fraction of episodes held out for validation")
-                            ->check(CLI::Range(0.0, 0.95))->capture_default_str();
-  f["--log-every"] = cmd->add_option("--log-every", a->log_every, "Epochs between progress lines (0: quiet)")
-                         ->check(non_negative())->capture_default_str();
-  f["--checkpoint-every"] = cmd->add_option("--checkpoint-every", a->checkpoint_every, "Epochs between checkpoints")
-                                ->check(non_negative())->capture_default_str();
-  f["--seed"] = cmd->add_option("--seed", a->seed, "Seed for weights, split and shuffling")
-                    ->check(seed_value())->capture_default_str();
+  // One flag per training setting, from the settings' schema; their values
+  // are checked there, so a flag and a config file refuse the same things.
+  for (const auto& flag : training::setting_flags()) {
+    if (flag.is_switch) {
+      a->options[flag.key] = cmd->add_flag(flag.flag, a->model_based, flag.help);
+    } else {
+      a->options[flag.key] = cmd->add_option(flag.flag, a->values[flag.key], flag.help)
+                                 ->default_str(flag.default_text)
+                                 ->type_name(flag.type_name);
+    }
+  }
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->callback([a] { run_train(*a); });

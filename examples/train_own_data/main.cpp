@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     for (const std::string algorithm : {"bc", "stable_bc"}) {
       sb::training::TrainRunConfig config;
       config.task = "own_robot";
-      config.algorithm = algorithm;  // stable_bc: the model-free loss (paper Eq. 11)
+      config.loss = sb::training::parse_loss(algorithm);  // stable_bc: the model-free loss (paper Eq. 11)
       // The paper's lambda1 = 0.1 on ||dpi/dy|| weakens the base's pull towards
       // the goal (y) on this robot; 0.01 keeps it and still stabilises x.
       config.trainer.loss.lambda_a2 = 0.01;

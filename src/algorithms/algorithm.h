@@ -16,7 +16,7 @@
 
 namespace stablebc::algorithms {
 
-enum class Loss { kBC, kStableBC };  ///< the training loss (the form of Stable-BC is the task's)
+using training::Loss;  ///< the training loss (the form of Stable-BC is the task's)
 
 /// Where a run's training data comes from.
 enum class DataSource {
@@ -40,7 +40,8 @@ struct Algorithm {
   std::vector<std::string> compared_with;
   /// The variant trained with CCIL's learned dynamics model (--ccil-dynamics learned); empty: none.
   std::string learned_dynamics_variant;
-  /// Training time relative to BC's, for ordering the runs of a grid (longest first).
+  /// A run's cost relative to a plain run of its loss on the same task
+  /// (tasks::RunCost): more rows (CCIL's copies), rounds of its own (DART).
   double relative_cost = 1.0;
 
   /// Applies the loss and the name to a task's training settings.

@@ -40,6 +40,7 @@ Algorithm bc_state_noise() {
   a.description = "BC on the demonstrations and noisy copies of their states, labels unchanged";
   a.transform = with_state_noise;
   a.compared_with = {"bc", "ccil"};
+  a.relative_cost = 2.0;  // the demonstrations and their noisy copies
   return a;
 }
 

@@ -15,6 +15,7 @@ Algorithm ccil() {
   };
   a.compared_with = {"bc", "stable_bc"};
   a.learned_dynamics_variant = "ccil_learned";
+  a.relative_cost = 2.0;  // about twice the rows
   return a;
 }
 

@@ -14,7 +14,7 @@ Algorithm ccil_learned() {
     return augment::ccil_learned_augment(demos, augment::LearnedCcilOptions{}, seed);
   };
   a.compared_with = {"bc", "stable_bc", "ccil"};
-  a.relative_cost = 2.0;
+  a.relative_cost = 2.0;  // about twice the rows, and the dynamics model
   return a;
 }
 

@@ -12,6 +12,7 @@ Algorithm dart() {
   a.description = "BC on expert rounds collected with the learner's estimated noise injected";
   a.data = DataSource::kOwnRounds;
   a.compared_with = {"bc"};
+  a.relative_cost = 5.0;  // its rounds: the expert queried and a learner trained per round
   return a;
 }
 

@@ -50,8 +50,8 @@ std::string with_ccil_dynamics(const std::string& name, const std::string& ccil_
 }
 
 void Algorithm::configure(training::TrainRunConfig& c) const {
-  c.algorithm = loss == Loss::kBC ? "bc" : "stable_bc";
-  c.algorithm_label = name;
+  c.loss = loss;
+  c.algorithm = name;
   if (adjust) adjust(c);
 }
 

@@ -11,7 +11,6 @@ Algorithm stable_bc() {
   a.description = "BC plus the penalty on unstable eigenvalues of the closed-loop Jacobian";
   a.loss = Loss::kStableBC;
   a.compared_with = {"bc", "dart"};
-  a.relative_cost = 3.0;
   return a;
 }
 

@@ -15,6 +15,7 @@ Algorithm stable_bc_discrete() {
   a.description = "Stable-BC penalising |eig(I + dt A)| beyond 1 - margin (dt: the task's control step)";
   a.adjust = [](training::TrainRunConfig& c) { c.trainer.loss.eigen.stability = loss::Stability::kDiscrete; };
   a.compared_with = {"bc", "stable_bc"};
+  a.relative_cost = 1.3;  // no trace shortcut for fully unstable samples (docs/weights.md)
   return a;
 }
 

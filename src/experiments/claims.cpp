@@ -7,6 +7,7 @@
 #include <set>
 
 #include "stablebc/algorithms/algorithm.h"
+#include "stablebc/experiments/markdown.h"
 #include "stablebc/experiments/profile.h"
 #include "stablebc/stats/summary.h"
 
@@ -93,10 +94,9 @@ std::string label(const std::string& algorithm) { return algorithms::find_algori
 
 // Both figures to the precision the mean's size calls for: rates and
 // small counts to 3 decimals, costs and counts above 1 to 2.
-std::string mean_sem(const std::vector<double>& v) {
+std::string mean_sem_of(const std::vector<double>& v) {
   const double m = stats::mean(v);
-  return std::fabs(m) < 1 ? fmt::format("{:.3f} +- {:.3f}", m, stats::sem(v))
-                          : fmt::format("{:.2f} +- {:.2f}", m, stats::sem(v));
+  return mean_sem(m, stats::sem(v), std::fabs(m) < 1 ? 3 : 2);
 }
 
 bool better(const tasks::Task& task, int test, double difference) {
@@ -156,7 +156,7 @@ void paired_parts(const Claim& claim, const tasks::Task& task, const Cells& cell
       if (want_difference && significant && !favours) ++check.opposite;
       if (favours) ++check.direction;
       const auto line = fmt::format("{} {}, test {}: {} {} vs {} {}, t({:.0f}) = {:.2f}, {}", d, task.data_unit(), t,
-                                    label(claim.algorithm), mean_sem(c->a), label(claim.baseline), mean_sem(c->b),
+                                    label(claim.algorithm), mean_sem_of(c->a), label(claim.baseline), mean_sem_of(c->b),
                                     r.df, r.t, format_p(r.p));
       lines.push_back(line);
       if (!holds) failing.push_back(line);
@@ -209,8 +209,8 @@ void improvement_parts(const Claim& claim, const tasks::Task& task, const Cells&
       if (holds) ++check.held;
       if (r.p < 0.05 && !favours) ++check.opposite;
       if (favours) ++check.direction;
-      const auto line = fmt::format("{}: {} at {} vs {} at {} {}, t({:.0f}) = {:.2f}, {}", label(alg), mean_sem(a),
-                                    hi, mean_sem(b), lo, task.data_unit(), r.df, r.t, format_p(r.p));
+      const auto line = fmt::format("{}: {} at {} vs {} at {} {}, t({:.0f}) = {:.2f}, {}", label(alg), mean_sem_of(a),
+                                    hi, mean_sem_of(b), lo, task.data_unit(), r.df, r.t, format_p(r.p));
       lines.push_back(line);
       if (!holds) failing.push_back(line);
     }

@@ -14,6 +14,8 @@
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/experiments/experiment_folder.h"
+#include "stablebc/experiments/grid_run.h"
 #include "stablebc/experiments/reproduce.h"
 
 namespace stablebc::experiments {
@@ -29,7 +31,7 @@ class FreshDemos final : public DataPlan {
   RunData data(const RunKey& key, DataStore& store) const override {
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
-    const std::string path = fmt::format("{}/data/demos{}_rep{}.csv", store.out_dir(), key.demos, key.rep);
+    const std::string path = ExperimentFolder(store.out_dir()).data_file(ExperimentFolder::demos_name(key) + ".csv");
     const auto held = store.hold(path);
     store.adopt(path);
     if (fs::exists(path)) {
@@ -40,7 +42,7 @@ class FreshDemos final : public DataPlan {
     }
     return d;
   }
-  std::string data_id(const RunKey& key) const override { return fmt::format("demos{}_rep{}", key.demos, key.rep); }
+  std::string data_id(const RunKey& key) const override { return ExperimentFolder::demos_name(key); }
 
  private:
   const tasks::Task& task_;
@@ -69,7 +71,7 @@ class NestedPool final : public DataPlan {
     RunData d;
     d.seed = derive_seed(seed_, own_ ? SeedPurpose::kOwnRounds : SeedPurpose::kNestedPool,
                          {static_cast<uint64_t>(key.rep)});
-    const std::string path = fmt::format("{}/data/{}_rep{}.csv", store.out_dir(), name_, key.rep);
+    const std::string path = ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}.csv", name_, key.rep));
     const auto held = store.hold(path);
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
@@ -78,7 +80,7 @@ class NestedPool final : public DataPlan {
       store.log(fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name_,
                             key.rep, rounds_.back(), key.id()));
       pool = own_ ? task_.round_collection()->collect_rounds(
-                        rounds_, d.seed, fmt::format("{}/data/{}_rep{}_work", store.out_dir(), name_, key.rep),
+                        rounds_, d.seed, ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}_work", name_, key.rep)),
                         learner_epochs_, nullptr)
                   : task_.collect(rounds_.back(), d.seed, nullptr);
       datasets::save_csv(pool, path);
@@ -111,7 +113,7 @@ class SubjectPools final : public DataPlan {
       recordings.push_back(recording_of(subject, key, store));
     RunData d;
     d.seed = data_seed(seed_, key.demos, key.rep);
-    d.demos = subjects_.take_amount(recordings, key.demos, d.seed, draw_, store.out_dir() + "/data");
+    d.demos = subjects_.take_amount(recordings, key.demos, d.seed, draw_, ExperimentFolder(store.out_dir()).data_dir());
     return d;
   }
   std::string data_id(const RunKey& key) const override {
@@ -122,10 +124,10 @@ class SubjectPools final : public DataPlan {
 
  private:
   datasets::Dataset recording_of(int64_t subject, const RunKey& key, DataStore& store) const {
-    const std::string path = fmt::format("{}/data/subject{}.csv", store.out_dir(), subject + 1);
+    const std::string path = ExperimentFolder(store.out_dir()).data_file(fmt::format("subject{}.csv", subject + 1));
     const auto held = store.hold(path);
     store.adopt(path);
-    store.adopt(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1));
+    store.adopt(ExperimentFolder(store.out_dir()).data_file(fmt::format("subject{}_report.txt", subject + 1)));
     if (fs::exists(path)) return datasets::load_csv(path, task_.csv_options());
     store.log(fmt::format("[reproduce] recording subject {} for {}\n", subject + 1, key.id()));
     std::ostringstream report;
@@ -133,7 +135,7 @@ class SubjectPools final : public DataPlan {
                                               derive_seed(seed_, SeedPurpose::kSubject, {static_cast<uint64_t>(subject)}),
                                               &report);
     datasets::save_csv(recording, path);
-    write_text_atomically(fmt::format("{}/data/subject{}_report.txt", store.out_dir(), subject + 1), report.str());
+    write_text_atomically(ExperimentFolder(store.out_dir()).data_file(fmt::format("subject{}_report.txt", subject + 1)), report.str());
     return recording;
   }
 

@@ -1,4 +1,5 @@
 #include "stablebc/experiments/encoder_table.h"
+#include "stablebc/experiments/markdown.h"
 
 #include <fmt/format.h>
 
@@ -58,21 +59,21 @@ std::string encoder_markdown(const std::string& task, const std::string& unit, c
       "\n### {}: the encoders, on their training images and on fresh ones\n\n"
       "From the `autoencoder_report.json` beside each encoder the records name (one per amount and "
       "repetition, shared by the algorithms), mean +- SEM over encoders: the mean squared pixel error of the "
-      "reconstruction, and how often the decoded image's brightest pixel is the goal pixel.\n\n"
-      "| {} | encoders | training images: error | goal pixel | fresh images: error | goal pixel |\n"
-      "|---|---|---|---|---|---|\n",
-      task, unit);
+      "reconstruction, and how often the decoded image's brightest pixel is the goal pixel.\n\n",
+      task);
+  MarkdownTable table({unit, "encoders", "training images: error", "goal pixel", "fresh images: error", "goal pixel"});
   size_t missing = 0;
   for (const auto& c : cells) {
     missing += c.missing;
     if (c.encoders == 0) {
-      md += fmt::format("| {} | 0 | | | | |\n", c.demos);
+      table.row({std::to_string(c.demos), "0", "", "", "", ""});
       continue;
     }
-    md += fmt::format("| {} | {} | {:.3g} +- {:.2g} | {:.1f} +- {:.1f} % | {:.3g} +- {:.2g} | {:.1f} +- {:.1f} % |\n",
-                      c.demos, c.encoders, c.train_mse, c.train_mse_sem, c.train_hit, c.train_hit_sem, c.test_mse,
-                      c.test_mse_sem, c.test_hit, c.test_hit_sem);
+    table.row({std::to_string(c.demos), std::to_string(c.encoders), mean_sem_significant(c.train_mse, c.train_mse_sem),
+               mean_sem(c.train_hit, c.train_hit_sem, 1) + " %", mean_sem_significant(c.test_mse, c.test_mse_sem),
+               mean_sem(c.test_hit, c.test_hit_sem, 1) + " %"});
   }
+  md += table.str();
   if (missing > 0)
     md += fmt::format("\nEncoders named by records whose report is not there: {} (left out above).\n", missing);
   return md;

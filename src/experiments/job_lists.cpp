@@ -9,6 +9,8 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/shell_quote.h"
+#include "stablebc/experiments/experiment_folder.h"
+#include "stablebc/experiments/grid_run.h"
 
 namespace stablebc::experiments {
 namespace fs = std::filesystem;
@@ -50,7 +52,7 @@ void write_job_lists(const tasks::Task& task, const ReproduceOptions& o, const s
   for (const auto& key : todo) {
     jobs += job_line(task.name(), o, key, false);
     auto id = plans.at(key.algorithm)->data_id(key);
-    if (task.info().trains_encoder) id += fmt::format("+prepared_demos{}_rep{}", key.demos, key.rep);
+    if (task.info().trains_encoder) id += "+" + ExperimentFolder::prepared_name(key);
     if (data_ids.insert(id).second) data += job_line(task.name(), o, key, true), ++data_count;
   }
   write_text_atomically(dir + "/jobs.txt", jobs);
@@ -67,8 +69,9 @@ void write_job_lists(const tasks::Task& task, const ReproduceOptions& o, const s
   log << fmt::format("[reproduce] {} runs left of task {} in {}: job lists in {}\n"
                      "  GNU parallel:  parallel -j N < {}/data.txt && parallel -j N < {}/jobs.txt\n"
                      "  Slurm:         sh {}/submit.sh      (or sbatch {}/slurm.sbatch alone)\n"
-                     "  then gather:   {} reproduce --config {}/experiment.json --out {}\n",
-                     todo.size(), task.name(), o.out_dir, dir, dir, dir, dir, dir, o.executable, o.out_dir, o.out_dir);
+                     "  then gather:   {} reproduce --config {} --out {}\n",
+                     todo.size(), task.name(), o.out_dir, dir, dir, dir, dir, dir, o.executable,
+                     ExperimentFolder(o.out_dir).marker(), o.out_dir);
 }
 
 }  // namespace stablebc::experiments

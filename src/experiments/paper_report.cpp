@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,8 +18,10 @@
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/cells.h"
 #include "stablebc/experiments/claims.h"
+#include "stablebc/experiments/experiment_folder.h"
 #include "stablebc/experiments/encoder_table.h"
 #include "stablebc/experiments/html_page.h"
+#include "stablebc/experiments/markdown.h"
 #include "stablebc/experiments/profile.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/results_folder.h"
@@ -41,20 +42,13 @@ struct TaskResults {
 };
 
 TaskResults read_task_folder(const std::string& folder) {
-  const std::string marker = folder + "/experiment.json";
-  std::ifstream in(marker);
-  if (!in) throw InputError(marker + ": cannot open");
+  const ExperimentFolder f(folder);
+  const auto marker = f.read();
   TaskResults r;
   r.folder = folder;
-  try {
-    r.settings = nlohmann::json::parse(in);
-    r.task = tasks::make_task(r.settings.at("task").get<std::string>());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(marker + ": not a results folder's marker (" + std::string(e.what()) + ")");
-  } catch (const UsageError& e) {
-    throw InputError(marker + ": " + e.what());
-  }
-  r.records = load_records(folder, r.task->name());
+  r.settings = nlohmann::json::parse(reproduce_settings_json(marker.task, marker.grid));
+  r.task = tasks::make_task(marker.task);
+  r.records = f.records(r.task->name());
   return r;
 }
 
@@ -191,23 +185,22 @@ std::string configuration(const TaskResults& t) {
 
 // The runs' Stable-BC means against the published curve, point by point.
 std::string against_paper(const TaskResults& t, const std::vector<SummaryRow>& rows, const std::string& curve) {
-  std::string table;
+  MarkdownTable table({"algorithm", "test", t.task->data_unit(), "paper", "here (mean +- SEM)", "difference", "in SEMs"});
   for (const auto& p : read_paper_curve(curve)) {
     const auto it = std::find_if(rows.begin(), rows.end(), [&](const SummaryRow& r) {
       return r.algorithm == p.method && r.test_case == p.test_case && static_cast<double>(r.demos) == p.demos;
     });
     if (it == rows.end()) continue;
     const double diff = it->mean - p.value;
-    table += fmt::format("| {} | {} | {:g} | {:.2f} | {:.2f} +- {:.2f} | {:+.2f} | {} |\n",
-                         algorithms::find_algorithm(p.method).label, p.test_case, p.demos, p.value, it->mean, it->sem,
-                         diff, it->sem > 0 ? fmt::format("{:+.1f}", diff / it->sem) : "-");
+    table.row({algorithms::find_algorithm(p.method).label, std::to_string(p.test_case), fmt::format("{:g}", p.demos),
+               fmt::format("{:.2f}", p.value), mean_sem(it->mean, it->sem, 2), fmt::format("{:+.2f}", diff),
+               it->sem > 0 ? fmt::format("{:+.1f}", diff / it->sem) : "-"});
   }
   if (table.empty()) return "";
   return "\n### Against the published curve\n\n"
          "The paper's values are read off its figure (reading error about +-0.2); a positive difference is a "
-         "higher value here.\n\n"
-         "| algorithm | test | " + t.task->data_unit() + " | paper | here (mean +- SEM) | difference | in SEMs |\n"
-         "|---|---|---|---|---|---|---|\n" + table;
+         "higher value here.\n\n" +
+         table.str();
 }
 
 // Beside each paired claim that falls short somewhere, what the stability
@@ -244,34 +237,39 @@ std::string short_claims_beside_survey(const std::vector<TaskResults>& results,
 
 }  // namespace
 
-ReportResult write_report(const ReportOptions& o, std::ostream& log) {
-  const auto results = read_results(o.from);
-  ReportResult out;
-  out.tasks = results.size();
-  const std::string figures = o.from + "/figures";
-  fs::create_directories(figures);
+namespace {
 
-  // The claims in the paper's order: a task's folder only, or every claim of
-  // a folder of task folders (a task not started yet: its claims not run).
-  const bool one_task = fs::exists(o.from + "/experiment.json");
-  // task -> the rows of its stability.csv that describe its records, where it has some
-  std::map<std::string, std::vector<StabilityRow>> surveys;
-  std::map<std::string, size_t> survey_left_out;
+// task -> the rows of its stability.csv that describe its records, where it
+// has some; how many rows each left out (their run has no record, or was
+// trained again).
+struct Surveys {
+  std::map<std::string, std::vector<StabilityRow>> rows;
+  std::map<std::string, size_t> left_out;
+};
+
+Surveys read_surveys(const std::vector<TaskResults>& results) {
+  Surveys s;
   for (const auto& t : results) {
-    const std::string path = t.folder + "/stability.csv";
+    const std::string path = ExperimentFolder(t.folder).file("stability.csv");
     if (!fs::exists(path)) continue;
-    auto rows = current_rows(read_stability_csv(path), t.records, &survey_left_out[t.task->name()]);
-    if (!rows.empty()) surveys[t.task->name()] = std::move(rows);
+    auto rows = current_rows(read_stability_csv(path), t.records, &s.left_out[t.task->name()]);
+    if (!rows.empty()) s.rows[t.task->name()] = std::move(rows);
   }
-  std::vector<std::pair<Claim, ClaimCheck>> checks;
-  std::string claims_rows;
+  return s;
+}
+
+// The claims in the paper's order: a task's folder only, or every claim of a
+// folder of task folders (a task not started yet: its claims not run). Counts
+// the verdicts into `out`.
+MarkdownTable claims_table(const std::vector<TaskResults>& results, bool one_task,
+                           std::vector<std::pair<Claim, ClaimCheck>>& checks, ReportResult& out) {
+  MarkdownTable table({"task", "claim", "the paper reports", "measured here", "verdict"});
   for (const auto& claim : paper_claims()) {
     const TaskResults* found = find_task(results, claim.task);
     if (found == nullptr) {
       if (one_task) continue;
       ++out.claims, ++out.not_run;
-      claims_rows += fmt::format("| {} | {} | {} | no results folder for this task yet | not run |\n", claim.task,
-                                 claim.statement, claim.paper);
+      table.row({claim.task, claim.statement, claim.paper, "no results folder for this task yet", "not run"});
       continue;
     }
     const auto check = check_claim(claim, *found->task, by_cell(found->records));
@@ -285,46 +283,45 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
       case Verdict::kFails: ++out.failing; break;
       case Verdict::kNotRun: ++out.not_run; break;
     }
-    claims_rows += fmt::format("| {} | {} | {} | {} | {} |\n", claim.task, claim.statement, claim.paper,
-                               check.measured, check.verdict);
+    table.row({claim.task, claim.statement, claim.paper, check.measured, check.verdict});
   }
+  return table;
+}
 
-  std::string sections;
-  double cpu = 0, longest = 0;
-  size_t encoder_reports = 0;
-  for (const auto& t : results) {
-    out.records += t.records.size();
-    for (const auto& r : t.records) cpu += run_seconds(r), longest = std::max(longest, run_seconds(r));
-    sections += fmt::format("\n## {}\n\n", t.task->name()) + configuration(t);
-    if (t.records.empty()) {
-      sections += "\nNo finished runs yet.\n";
-      continue;
-    }
-    const auto rows = summarize(t.records);
-    const std::string curve = o.reference_dir.empty() || t.task->info().paper_curve.empty()
-                                  ? std::string()
-                                  : o.reference_dir + "/" + t.task->info().paper_curve;
-    const std::string png = "figures/" + t.task->name() + ".png";
-    plot_summary(*t.task, rows, curve, o.from + "/" + png);
-    sections += fmt::format("\n![{}: mean +- SEM against {}]({})\n\n", t.task->name(), t.task->data_unit(), png);
-    sections += demote_headings(summary_markdown(*t.task, rows, t.records));
-    if (!curve.empty()) sections += against_paper(t, rows, curve);
-    if (surveys.count(t.task->name())) {
-      const std::string figure = "figures/" + t.task->name() + "_stability.png";
-      plot_stability(*t.task, surveys.at(t.task->name()), o.from + "/" + figure);
-      sections += stability_markdown(*t.task, surveys.at(t.task->name()), figure);
-    }
-    const auto encoders = encoder_cells(t.folder, t.records);
-    for (const auto& c : encoders) encoder_reports += c.encoders;
-    sections += encoder_markdown(t.task->name(), t.task->data_unit(), encoders);
-    if (survey_left_out[t.task->name()] > 0)
-      sections += fmt::format("\nRows of {}/stability.csv left out: {} (their run has no record, or was trained "
-                              "again since: another final loss; `stablebc inspect --results` brings the file up to "
-                              "date).\n",
-                              t.task->name(), survey_left_out[t.task->name()]);
-    log << fmt::format("[report] {}: {} records\n", t.task->name(), t.records.size());
+// One task's section: its configuration, summary, figure, the published
+// curve, its stability survey and its encoders. Counts its encoder reports.
+std::string task_section(const TaskResults& t, const ReportOptions& o, const Surveys& surveys,
+                         size_t& encoder_reports) {
+  std::string md = fmt::format("\n## {}\n\n", t.task->name()) + configuration(t);
+  if (t.records.empty()) return md + "\nNo finished runs yet.\n";
+  const auto& name = t.task->name();
+  const auto rows = summarize(t.records);
+  const std::string curve = o.reference_dir.empty() || t.task->info().paper_curve.empty()
+                                ? std::string()
+                                : o.reference_dir + "/" + t.task->info().paper_curve;
+  const std::string png = "figures/" + name + ".png";
+  plot_summary(*t.task, rows, curve, o.from + "/" + png);
+  md += fmt::format("\n![{}: mean +- SEM against {}]({})\n\n", name, t.task->data_unit(), png);
+  md += demote_headings(summary_markdown(*t.task, rows, t.records));
+  if (!curve.empty()) md += against_paper(t, rows, curve);
+  if (surveys.rows.count(name)) {
+    const std::string figure = "figures/" + name + "_stability.png";
+    plot_stability(*t.task, surveys.rows.at(name), o.from + "/" + figure);
+    md += stability_markdown(*t.task, surveys.rows.at(name), figure);
   }
+  const auto encoders = encoder_cells(t.folder, t.records);
+  for (const auto& c : encoders) encoder_reports += c.encoders;
+  md += encoder_markdown(name, t.task->data_unit(), encoders);
+  const auto left_out = surveys.left_out.count(name) ? surveys.left_out.at(name) : 0;
+  if (left_out > 0)
+    md += fmt::format("\nRows of {}/stability.csv left out: {} (their run has no record, or was trained "
+                      "again since: another final loss; `stablebc inspect --results` brings the file up to "
+                      "date).\n",
+                      name, left_out);
+  return md;
+}
 
+std::string introduction(const ReportResult& out, const Surveys& surveys, size_t encoder_reports) {
   std::string md = "# Stable-BC reproduction: the paper's claims against these runs\n\n";
   md += fmt::format("Made by `stablebc report` from the {} run records of {} task folders here{}{} and nothing else; "
                     "the same records give the same report. Statistics: mean +- SEM over repetitions, two-sided "
@@ -332,32 +329,64 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
                     "test starts), and for air hockey the paper's repeated-measures ANOVA with the repetitions "
                     "(players) as subjects; a claim holds where its tests reach p < 0.05 in its direction.\n\n",
                     out.records, out.tasks,
-                    !surveys.empty() ? fmt::format(" (and {} stability survey{}, stability.csv)", surveys.size(),
-                                                  surveys.size() > 1 ? "s" : "")
-                                : "",
+                    !surveys.rows.empty() ? fmt::format(" (and {} stability survey{}, stability.csv)",
+                                                        surveys.rows.size(), surveys.rows.size() > 1 ? "s" : "")
+                                          : "",
                     encoder_reports > 0 ? fmt::format(", the {} autoencoder reports beside the encoders they name",
                                                       encoder_reports)
                                         : "");
-  if (!one_task) md += "## Progress\n\n" + profile_progress(results) + "\n";
-  md += "## Claims\n\n";
+  return md;
+}
+
+std::string claims_section(const ReportResult& out, const MarkdownTable& claims) {
+  std::string md = "## Claims\n\n";
   md += fmt::format("- {} claims checked: {} hold, {} hold where run (some of their amounts not run), {} hold in "
                     "part, {} not shown (no test significant either way), {} do not hold, {} not run yet\n",
                     out.claims, out.holding, out.holding_where_run, out.partly, out.not_shown, out.failing,
                     out.not_run);
   md += "- \"not shown\" is not \"does not hold\": with few repetitions a true difference can miss p < 0.05; "
         "\"does not hold\" means the opposite is significant (or, for \"do not differ\", every test differs)\n\n";
-  if (!claims_rows.empty())
-    md += "| task | claim | the paper reports | measured here | verdict |\n|---|---|---|---|---|\n" + claims_rows;
-  md += short_claims_beside_survey(results, checks, surveys);
-  md += "\n## Cost\n\n";
+  if (!claims.empty()) md += claims.str();
+  return md;
+}
+
+std::string cost_section(const std::vector<TaskResults>& results) {
+  double cpu = 0, longest = 0;
+  for (const auto& t : results)
+    for (const auto& r : t.records) cpu += run_seconds(r), longest = std::max(longest, run_seconds(r));
+  std::string md = "\n## Cost\n\n";
   md += fmt::format("- CPU time of all recorded runs: {} (each run on one core; the longest {})\n",
                     format_duration(cpu), format_duration(longest));
   md += "- the same runs through the job lists (`reproduce --emit-jobs`) on a cluster, if every run gets a core as "
         "soon as one is free (ignoring that a run waits for the data it shares with others):\n\n";
-  md += "| cores | wall time (at least the longest run) |\n|---|---|\n";
-  for (int n : {2, 16, 64, 256})
-    md += fmt::format("| {} | {} |\n", n, format_duration(std::max(cpu / n, longest)));
-  md += sections;
+  MarkdownTable table({"cores", "wall time (at least the longest run)"});
+  for (int n : {2, 16, 64, 256}) table.row({std::to_string(n), format_duration(std::max(cpu / n, longest))});
+  return md + table.str();
+}
+
+}  // namespace
+
+ReportResult write_report(const ReportOptions& o, std::ostream& log) {
+  const auto results = read_results(o.from);
+  ReportResult out;
+  out.tasks = results.size();
+  fs::create_directories(o.from + "/figures");
+  const bool one_task = ExperimentFolder(o.from).has_marker();
+  const auto surveys = read_surveys(results);
+  std::vector<std::pair<Claim, ClaimCheck>> checks;
+  const auto claims = claims_table(results, one_task, checks, out);
+  std::string sections;
+  size_t encoder_reports = 0;
+  for (const auto& t : results) {
+    out.records += t.records.size();
+    sections += task_section(t, o, surveys, encoder_reports);
+    log << fmt::format("[report] {}: {} records\n", t.task->name(), t.records.size());
+  }
+  std::string md = introduction(out, surveys, encoder_reports);
+  if (!one_task) md += "## Progress\n\n" + profile_progress(results) + "\n";
+  md += claims_section(out, claims);
+  md += short_claims_beside_survey(results, checks, surveys.rows);
+  md += cost_section(results) + sections;
 
   out.markdown_path = o.from + "/report.md";
   out.html_path = o.from + "/report.html";

@@ -12,8 +12,10 @@
 
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/experiment_folder.h"
 #include "stablebc/experiments/paper_report.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::experiments {
@@ -43,24 +45,6 @@ const Profile& find_profile(const std::string& name) {
   throw UsageError("unknown profile '" + name + "' (expected quick or paper)");
 }
 
-double estimated_run_seconds(const std::string& task, const std::string& algorithm, int64_t demos) {
-  // seconds = a + b * amount^p, fitted to runs of 0.4 on this machine
-  // (training and evaluation; data collection where the run makes it). The
-  // step count is fixed (epochs of 10 steps), so time grows with the batch
-  // (rows / 10) sublinearly where the step's fixed costs dominate.
-  struct Model {
-    double a, b, p;
-  };
-  const bool stable = algorithm.find("stable_bc") != std::string::npos;
-  const bool ccil = algorithm.rfind("ccil", 0) == 0;
-  Model m{20, 0.5, 1};
-  if (task == "intersection") m = stable ? Model{12, 6.7, 0.5} : Model{12, 1.8, 0.5};
-  else if (task == "quadrotor") m = stable ? Model{10, 4.0, 1} : algorithm == "dart" ? Model{10, 3.0, 1} : Model{5, 0.5, 1};
-  else if (task == "visual") m = stable ? Model{60, 0.08, 1} : Model{45, 0.04, 1};
-  else if (task == "air_hockey") m = stable ? Model{10, 6.5, 0.5} : Model{0, 4.4, 0.5};
-  return (m.a + m.b * std::pow(static_cast<double>(demos), m.p)) * (ccil ? 2.0 : 1.0);  // CCIL: about twice the rows
-}
-
 namespace {
 
 struct Planned {
@@ -70,7 +54,7 @@ struct Planned {
 };
 
 bool finished(const std::string& out, const std::string& alg, int64_t demos, int64_t rep) {
-  return fs::exists(fmt::format("{}/runs/{}/demos{}_rep{}.json", out, alg, demos, rep));
+  return fs::exists(ExperimentFolder(out).record_path(RunKey{alg, demos, rep}));
 }
 
 }  // namespace
@@ -82,13 +66,14 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
   double left = 0;
   for (const auto& g : profile.grids) {
     Planned p{&g};
+    const auto task = tasks::make_task(g.task);
     const std::string out = o.out_dir + "/" + g.task;
     for (int64_t demos : g.demos)
       for (int64_t rep = 0; rep < g.reps; ++rep)
         for (const auto& alg : g.algorithms) {
           ++p.runs;
           if (finished(out, alg, demos, rep)) ++p.finished;
-          else p.estimate += estimated_run_seconds(g.task, alg, demos);
+          else p.estimate += task->estimated_run_seconds(alg, demos);
         }
     total += p.runs, done_before += p.finished, left += p.estimate;
     plan.push_back(p);
@@ -102,8 +87,8 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
     log << fmt::format("  {:<13} demos {:<26} {:<30} x{:<3} {:>4} runs, {:>4} finished, ~{} of CPU left\n",
                        p.grid->task, demos, algs, p.grid->reps, p.runs, p.finished, format_duration(p.estimate));
   }
-  log << fmt::format("[all] {} runs, {} finished; estimated {} on {} cores (from the per-run costs measured "
-                     "for 0.4 on a 2-core machine)\n",
+  log << fmt::format("[all] {} runs, {} finished; estimated {} on {} cores (from the tasks' run costs, "
+                     "measured on a 2-core machine)\n",
                      total, done_before, format_duration(left / jobs), jobs);
   log.flush();
   if (o.plan_only) return;
@@ -128,9 +113,10 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
     r.epochs = o.epochs;
     r.rollouts = o.rollouts;
     r.out_dir = o.out_dir + "/" + g.task;
+    const auto task = tasks::make_task(g.task);
     r.on_run = [&, later](const RunRecord& record, double task_seconds_left) {
       ++done;
-      estimated_done += estimated_run_seconds(g.task, record.key.algorithm, record.key.demos);
+      estimated_done += task->estimated_run_seconds(record.key.algorithm, record.key.demos);
       run_seconds += record.train_seconds + record.eval_seconds;
       const double elapsed = seconds_since(start);
       const double eta = task_seconds_left + (run_seconds > 0 ? later * run_seconds / estimated_done : later) / jobs;
@@ -138,11 +124,10 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
                          total, profile.name, format_duration(elapsed), format_duration(eta));
       if (o.on_run) o.on_run(done, total);
     };
-    const auto task = tasks::make_task(g.task);
     if (!o.reference_dir.empty() && !task->info().paper_curve.empty())
       r.paper_curve = o.reference_dir + "/" + task->info().paper_curve;
     log << fmt::format("[all] task {}: {}\n", g.task, r.out_dir);
-    reproduce(*task, r, log);
+    write_summary(*task, r.out_dir, reproduce(*task, r, log), r.paper_curve, log);
   }
   log << fmt::format("[all] profile {} finished: {} runs in {}; the summaries are in {}/<task>/summary.md\n",
                      profile.name, total, format_duration(seconds_since(start)), o.out_dir);

@@ -32,11 +32,6 @@ const std::vector<Profile>& profiles();
 /// UsageError listing the names for an unknown one.
 const Profile& find_profile(const std::string& name);
 
-/// Seconds one run of `algorithm` at `demos` takes on one core of the
-/// 2-core machine this project is developed on (measured for 0.4; a linear
-/// model in the data amount per task and loss), for planning only.
-double estimated_run_seconds(const std::string& task, const std::string& algorithm, int64_t demos);
-
 struct AllOptions {
   std::string out_dir = "results/paper";
   int jobs = 0;       ///< parallel runs; 0: number of cores

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/experiment_folder.h"
 #include "stablebc/experiments/profile.h"
 
 namespace stablebc::experiments {
@@ -12,10 +13,11 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> task_folders(const std::string& dir) {
   if (!fs::is_directory(dir)) throw InputError(dir + ": no such folder (expected a results folder)");
-  if (fs::exists(dir + "/experiment.json")) return {dir};
+  if (ExperimentFolder(dir).has_marker()) return {dir};
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_directory() && fs::exists(e.path() / "experiment.json")) names.push_back(e.path().filename().string());
+    if (e.is_directory() && ExperimentFolder(e.path().string()).has_marker())
+      names.push_back(e.path().filename().string());
   std::vector<std::string> order;
   for (const auto& g : find_profile("paper").grids) order.push_back(g.task);
   auto rank = [&](const std::string& n) {

@@ -10,10 +10,12 @@
 #include <mutex>
 #include <ostream>
 
+#include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/dynamics/dynamics.h"
 #include "stablebc/experiments/data_plan.h"
+#include "stablebc/experiments/experiment_folder.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/experiments/stability_table.h"
@@ -24,32 +26,32 @@ namespace stablebc::experiments {
 namespace fs = std::filesystem;
 
 SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
-  const std::string marker = folder + "/experiment.json";
-  if (!fs::exists(marker)) throw InputError(marker + ": cannot open (inspect --results takes a results folder)");
-  ReproduceOptions o;
-  const std::string name = apply_reproduce_settings(o, read_text_file(marker), marker);
-  if (name.empty()) throw InputError(marker + ": names no task");
-  std::unique_ptr<tasks::Task> task;
-  try {
-    task = tasks::make_task(name);
-  } catch (const UsageError& e) {
-    throw InputError(marker + ": " + e.what());
-  }
-  // The states every algorithm of a repetition is judged on: BC's data, the
-  // expert's demonstrations (or the task's first algorithm's, without BC).
+  const ExperimentFolder results(folder);
+  const auto stored = results.read();
+  const std::string marker = results.marker();
+  const GridSettings& o = stored.grid;
+  const auto task = tasks::make_task(stored.task);
+  // The states every algorithm of a repetition is judged on: the expert's
+  // demonstrations as they are, the data of the task's first algorithm that
+  // trains on them untransformed (BC), or else of its first algorithm.
   const auto& all = task->algorithms();
-  const std::string baseline = std::find(all.begin(), all.end(), "bc") != all.end() ? "bc" : all.front();
+  const auto plain = std::find_if(all.begin(), all.end(), [](const std::string& name) {
+    const auto& a = algorithms::find_algorithm(name);
+    return !a.transform && !a.adjust && a.data == algorithms::DataSource::kDemonstrations &&
+           a.loss == algorithms::Loss::kBC;
+  });
+  const std::string baseline = plain != all.end() ? *plain : all.front();
   const auto plan = make_data_plan(*task, task->algorithm(baseline), o.demos, o.seed, o.epochs, o.subject_draw);
 
   SurveyResult result;
-  result.csv_path = folder + "/stability.csv";
+  result.csv_path = results.file("stability.csv");
   // The file's rows not visited yet: an intermediate save keeps them, so an
   // interrupted survey loses no row of an earlier one (whose policy may be gone).
   std::map<std::string, StabilityRow> pending;
   if (fs::exists(result.csv_path))
     for (auto& r : read_stability_csv(result.csv_path)) pending[r.key.id()] = r;
 
-  const auto records = load_records(folder, task->name());
+  const auto records = results.records(task->name());
   std::mutex log_mutex;
   DataStore store(folder, log, log_mutex);
   std::vector<StabilityRow> rows;
@@ -66,7 +68,7 @@ SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
     if (unchanged) rows.push_back(it->second), ++result.kept;
     if (it != pending.end()) pending.erase(it);  // kept, or stale: the run was trained again
     if (unchanged) continue;
-    const std::string policy_path = fmt::format("{}/runs/{}/policy.pt", folder, rec.key.id());
+    const std::string policy_path = results.run_dir(rec.key) + "/policy.pt";
     if (!fs::exists(policy_path)) {
       ++result.without_policy;
       continue;

@@ -13,6 +13,7 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/datasets/csv_fields.h"
+#include "stablebc/experiments/markdown.h"
 #include "stablebc/experiments/summary_report.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/summary.h"
@@ -114,11 +115,17 @@ std::string stability_markdown(const tasks::Task& task, const std::vector<Stabil
                                const std::string& figure) {
   const auto cells = stability_cells(task, rows);
   const bool with_a2 = std::any_of(cells.begin(), cells.end(), [](const StabilityCell& c) { return c.a2 > 0; });
-  std::string table;
-  for (const auto& c : cells)
-    table += fmt::format("| {} | {} | {:.1f} +- {:.1f} | {:.3f} +- {:.3f} | {}{} |\n",
-                         algorithms::find_algorithm(c.algorithm).label, c.demos, c.share, c.share_sem, c.median,
-                         c.median_sem, with_a2 ? fmt::format("{:.3g} +- {:.2g} | ", c.a2, c.a2_sem) : "", c.runs);
+  std::vector<std::string> header = {"algorithm", task.data_unit(), "stable rows (%)", "median max Re eig(A1)"};
+  if (with_a2) header.emplace_back("median norm of A2");
+  header.emplace_back("runs");
+  MarkdownTable table(header);
+  for (const auto& c : cells) {
+    std::vector<std::string> row = {algorithms::find_algorithm(c.algorithm).label, std::to_string(c.demos),
+                                    mean_sem(c.share, c.share_sem, 1), mean_sem(c.median, c.median_sem, 3)};
+    if (with_a2) row.push_back(mean_sem_significant(c.a2, c.a2_sem));
+    row.push_back(std::to_string(c.runs));
+    table.row(row);
+  }
   if (table.empty()) return "";
   return fmt::format(
       "\n### {}: local stability at the expert's states\n\n"
@@ -126,13 +133,13 @@ std::string stability_markdown(const tasks::Task& task, const std::vector<Stabil
       "the demonstrations its repetition drew for BC, so the algorithms of a repetition are compared on the same "
       "states. Mean +- SEM over repetitions of the share of rows where every eigenvalue of A1 has a negative real "
       "part, and of the median over rows of max Re eig(A1) (negative: the policy pulls the robot back there){}.\n\n"
-      "{}| algorithm | {} | stable rows (%) | median max Re eig(A1) | {}runs |\n|---|---|---|---|{}---|\n{}",
+      "{}{}",
       task.name(),
       with_a2 ? ", and of the median over rows of the norm of A2, ||dpi/dy||_F (how strongly the action answers the "
                 "environment's state)"
               : "",
       figure.empty() ? "" : fmt::format("![{}: local stability against {}]({})\n\n", task.name(), task.data_unit(), figure),
-      task.data_unit(), with_a2 ? "median norm of A2 | " : "", with_a2 ? "---|" : "", table);
+      table.str());
 }
 
 void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& rows, const std::string& png_path) {

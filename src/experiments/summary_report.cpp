@@ -7,14 +7,18 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <ostream>
 #include <set>
 #include <sstream>
 #include <tuple>
 
 #include "stablebc/algorithms/algorithm.h"
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/datasets/csv_fields.h"
 #include "stablebc/experiments/cells.h"
+#include "stablebc/experiments/experiment_folder.h"
+#include "stablebc/experiments/markdown.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/stats/summary.h"
@@ -36,15 +40,16 @@ std::vector<std::string> ordered_algorithms(const tasks::Task& task, const std::
 // subject each, for each test, on the repetitions complete in every cell.
 std::string anova_markdown(const tasks::Task& task, const std::vector<std::string>& algs,
                            const std::set<int>& tests, const std::vector<int64_t>& amounts, const Cells& cells) {
-  std::string rows;
+  MarkdownTable rows({"test", "effect", "F", "p", "p < 0.05"});
   for (int t : tests) {
     const auto anova = anova_over_amounts(cells, algs, amounts, t);
     if (!anova) continue;
     const auto& r = anova->result;
     auto line = [&](const char* effect, const stats::FTest& f) {
       if (f.df <= 0) return;
-      rows += fmt::format("| {} ({}) | {} | F({:.0f}, {:.0f}) = {:.2f} | {:.3g} | {} |\n", t, task.test_metric(t),
-                          effect, f.df, f.error_df, f.f, f.p, f.p < 0.05 ? "yes" : "no");
+      rows.row({fmt::format("{} ({})", t, task.test_metric(t)), effect,
+                fmt::format("F({:.0f}, {:.0f}) = {:.2f}", f.df, f.error_df, f.f), fmt::format("{:.3g}", f.p),
+                f.p < 0.05 ? "yes" : "no"});
     };
     line("algorithm", r.a);
     line("data amount", r.b);
@@ -55,7 +60,7 @@ std::string anova_markdown(const tasks::Task& task, const std::vector<std::strin
   for (int64_t d : amounts) levels += (levels.empty() ? "" : ", ") + std::to_string(d);
   return fmt::format("\n## Repeated-measures ANOVA: {} vs {} x {} in {{{}}} (repetitions = subjects)\n\n",
                      algs[1], algs[0], task.data_unit(), levels) +
-         "| test | effect | F | p | p < 0.05 |\n|---|---|---|---|---|\n" + rows;
+         rows.str();
 }
 
 // One ANOVA per algorithm against the first algorithm it is compared with
@@ -136,27 +141,29 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
     s += fmt::format("- test {} ({}): {}, {} is better\n", t, task.test_name(t), task.test_metric(t),
                      task.test_lower_is_better(t) ? "lower" : "higher");
   s += "\n";
-  s += "| algorithm | demos |";
-  for (int t : tests) s += fmt::format(" test {}: {} |", t, task.test_name(t));
-  s += " reps |\n|---|---|";
-  for (size_t i = 0; i < tests.size(); ++i) s += "---|";
-  s += "---|\n";
+  std::vector<std::string> header = {"algorithm", "demos"};
+  for (int t : tests) header.push_back(fmt::format("test {}: {}", t, task.test_name(t)));
+  header.emplace_back("reps");
+  MarkdownTable table(header);
   for (const auto& a : algs)
     for (int64_t d : demos) {
       int64_t n = 0;
-      s += fmt::format("| {} | {} |", a, d);
+      std::vector<std::string> row = {a, std::to_string(d)};
       for (int t : tests) {
         const auto* r = find(a, d, t);
-        s += r ? fmt::format(" {:.2f} +- {:.2f} |", r->mean, r->sem) : " - |";
+        row.push_back(r ? mean_sem(r->mean, r->sem, 2) : "-");
         if (r) n = r->n;
       }
-      s += fmt::format(" {} |\n", n);
+      row.push_back(std::to_string(n));
+      table.row(row);
     }
+  s += table.str();
 
   // Paired t-tests over the repetitions both have: every algorithm against
   // each it is compared with (algorithms/algorithm.h), where both ran.
   const auto cells = by_cell(records);
-  std::string tt;
+  MarkdownTable tt({"comparison", "demos", "test", "mean difference", "favours", "t", "df", "p (two-sided)",
+                    "p < 0.05"});
   for (const auto& alg : algs)
     for (const auto& baseline : algorithms::find_algorithm(alg).compared_with) {
       if (std::find(algs.begin(), algs.end(), baseline) == algs.end()) continue;
@@ -166,24 +173,19 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
           if (!c) continue;
           const auto& r = c->test;
           const bool first_better = task.test_lower_is_better(t) ? r.mean_diff < 0 : r.mean_diff > 0;
-          tt += fmt::format("| {} - {} | {} | {} | {:+.3f} | {} | {:.2f} | {:.0f} | {:.3g} | {} |\n", alg,
-                            baseline, d, t, r.mean_diff, r.mean_diff == 0 ? "-" : first_better ? alg : baseline,
-                            r.t, r.df, r.p, r.p < 0.05 ? "yes" : "no");
+          tt.row({alg + " - " + baseline, std::to_string(d), std::to_string(t), fmt::format("{:+.3f}", r.mean_diff),
+                  r.mean_diff == 0 ? "-" : first_better ? alg : baseline, fmt::format("{:.2f}", r.t),
+                  fmt::format("{:.0f}", r.df), fmt::format("{:.3g}", r.p), r.p < 0.05 ? "yes" : "no"});
         }
     }
-  if (!tt.empty())
-    s += std::string("\n## Paired t-tests (over repetitions)\n\n") +
-         "| comparison | demos | test | mean difference | favours | t | df | p (two-sided) | p < 0.05 |\n"
-         "|---|---|---|---|---|---|---|---|---|\n" + tt;
+  if (!tt.empty()) s += "\n## Paired t-tests (over repetitions)\n\n" + tt.str();
   s += anovas_markdown(task, algs, tests, demos, cells);
   return s;
 }
 
 const char* algorithm_colour(const tasks::Task& task, const std::string& algorithm) {
-  static const char* const palette[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"};
   const auto& all = task.algorithms();
-  const auto at = static_cast<size_t>(std::find(all.begin(), all.end(), algorithm) - all.begin());
-  return palette[at % 6];
+  return plot::series_colour(static_cast<size_t>(std::find(all.begin(), all.end(), algorithm) - all.begin()));
 }
 
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
@@ -243,6 +245,19 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   cmds += "unset multiplot\n";
   // one panel per test; a single panel still needs room for the title
   plot::render_png(png_path, cmds, std::max(760, 420 * static_cast<int>(tests.size())), 460);
+}
+
+void write_summary(const tasks::Task& task, const std::string& folder, const std::vector<RunRecord>& records,
+                   const std::string& paper_curve, std::ostream& log) {
+  const ExperimentFolder f(folder);
+  const auto rows = summarize(records);
+  write_text_atomically(f.file("summary.csv"), summary_csv(rows));
+  const std::string markdown = summary_markdown(task, rows, records);
+  write_text_atomically(f.file("summary.md"), markdown);
+  const std::string figure = f.figure(task.name() + "_vs_demos");
+  plot_summary(task, rows, paper_curve, figure);
+  log << "\n" << markdown << "\n";
+  log << fmt::format("[reproduce] {}/summary.csv, {}/summary.md, {}\n", folder, folder, figure);
 }
 
 }  // namespace stablebc::experiments

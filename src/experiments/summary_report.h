@@ -46,4 +46,10 @@ const char* algorithm_colour(const tasks::Task& task, const std::string& algorit
 void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
                   const std::string& paper_curve, const std::string& png_path);
 
+/// A results folder's summary of `records`: summary.csv, summary.md (also
+/// printed on `log`) and `figures/TASK_vs_demos.png`, with `paper_curve` (may
+/// be empty) drawn dashed.
+void write_summary(const tasks::Task& task, const std::string& folder, const std::vector<RunRecord>& records,
+                   const std::string& paper_curve, std::ostream& log);
+
 }  // namespace stablebc::experiments

@@ -14,6 +14,8 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/experiments/markdown.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/summary.h"
 
@@ -23,7 +25,7 @@ namespace {
 
 // A value as JSON: a number or list where it reads as one, else a string.
 nlohmann::json as_json(const std::string& value) {
-  return nlohmann::json::parse(training_settings_from({"v=" + value})).at("v");
+  return nlohmann::json::parse(training::settings_from_assignments({"v=" + value})).at("v");
 }
 
 // The sweep's folder belongs to one task, algorithm and parameter.
@@ -107,17 +109,17 @@ std::string sweep_markdown(const tasks::Task& task, const SweepOptions& o, const
   const bool swept_default = std::any_of(o.parameter.values.begin(), o.parameter.values.end(),
                                          [&](const std::string& v) { return same_value(as_json(v), fallback); });
   for (int t : tests) {
-    md += fmt::format("\n## Test {}: {} ({}, {} is better)\n\n| {} | {} | mean +- SEM | n | p vs baseline | "
-                      "p vs default |\n|---|---|---|---|---|---|\n",
-                      t, task.test_name(t), task.test_metric(t), task.test_lower_is_better(t) ? "lower" : "higher",
-                      o.parameter.key, task.data_unit());
+    md += fmt::format("\n## Test {}: {} ({}, {} is better)\n\n", t, task.test_name(t), task.test_metric(t),
+                      task.test_lower_is_better(t) ? "lower" : "higher");
+    MarkdownTable table({o.parameter.key, task.data_unit(), "mean +- SEM", "n", "p vs baseline", "p vs default"});
     for (const auto& r : rows)
       if (r.test_case == t)
-        md += fmt::format("| {} | {} | {:.3f} +- {:.3f} | {} | {} | {} |\n", r.value, r.demos, r.mean, r.sem, r.n,
-                          r.value == "baseline" ? std::string("") : fmt::format("{:.3g}", r.p_vs_baseline),
-                          r.value == "baseline" || !swept_default || same_value(as_json(r.value), fallback)
-                              ? std::string("")
-                              : fmt::format("{:.3g}", r.p_vs_default));
+        table.row({r.value, std::to_string(r.demos), mean_sem(r.mean, r.sem, 3), std::to_string(r.n),
+                   r.value == "baseline" ? std::string("") : fmt::format("{:.3g}", r.p_vs_baseline),
+                   r.value == "baseline" || !swept_default || same_value(as_json(r.value), fallback)
+                       ? std::string("")
+                       : fmt::format("{:.3g}", r.p_vs_default)});
+    md += table.str();
   }
   return md;
 }
@@ -129,7 +131,6 @@ void plot_sweep(const tasks::Task& task, const SweepOptions& o, const std::vecto
   std::set<int64_t> demos;
   for (const auto& r : rows) tests.insert(r.test_case), demos.insert(r.demos);
   if (rows.empty()) return;
-  const char* colors[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#d62728"};
   int marked = -1;  // the default's position on the axis
   for (size_t i = 0; i < values.size(); ++i)
     if (same_value(as_json(values[i]), fallback)) marked = static_cast<int>(i);
@@ -172,7 +173,7 @@ void plot_sweep(const tasks::Task& task, const SweepOptions& o, const std::vecto
     std::string series;
     size_t d_index = 0;
     for (int64_t d : demos) {
-      const char* c = colors[d_index % 6];
+      const char* c = plot::series_colour(1 + d_index % 6);  // after BC's grey
       series += fmt::format("$s{}d{} using 1:2:3 with yerrorbars lw 1.5 pt 7 lc rgb '{}' notitle, "
                             "$s{}d{} using 1:2 with linespoints lw 2 pt 7 lc rgb '{}' title {}, ",
                             t, d_index, c, t, d_index, c,
@@ -202,9 +203,7 @@ SweepParameter parse_sweep_parameter(const std::string& text) {
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw UsageError("--param expects KEY=V1,V2,..., got '" + text + "'");
   SweepParameter p;
-  p.key = text.substr(0, eq);
-  if (p.key == "lambda1") p.key = "lambda1_a2";
-  else if (p.key == "lambda2" || p.key == "lambda") p.key = "lambda2_eig";
+  p.key = training::setting_key(text.substr(0, eq));
   std::stringstream in(text.substr(eq + 1));
   std::string v;
   while (std::getline(in, v, ',')) {
@@ -224,7 +223,7 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
   if (!o.baseline.empty()) task.algorithm(o.baseline);
   // Every value must be a valid setting before anything runs.
   const auto point_training = [&](const std::string& value) {
-    return training_settings_from({key + "=" + value}, o.base.training);
+    return training::settings_from_assignments({key + "=" + value}, o.base.training);
   };
   for (const auto& v : o.parameter.values) {
     auto c = task.train_config(o.algorithm);
@@ -247,7 +246,9 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
     if (first.empty()) first = p.out_dir;
     log << fmt::format("[sweep] point {}/{}: {} in {}\n", ++point, points, folder, p.out_dir);
     log.flush();
-    return reproduce(task, p, log);
+    auto records = reproduce(task, p, log);
+    write_summary(task, p.out_dir, records, p.paper_curve, log);
+    return records;
   };
   Scores baseline;
   if (!o.baseline.empty()) baseline = scores_of(run_point("baseline", o.baseline, o.base.training));

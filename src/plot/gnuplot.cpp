@@ -56,4 +56,9 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
   });
 }
 
+const char* series_colour(size_t index) {
+  static const char* const kPalette[] = {"#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#d62728"};
+  return kPalette[index % 7];
+}
+
 }  // namespace stablebc::plot

@@ -69,6 +69,7 @@ AirHockeyTask::AirHockeyTask(AirHockeyTaskConfig config)
                    {3, "hits, demonstration launches", "consecutive hits (cap 25)", false}};
         i.default_rollouts = 10;
         i.has_camera = true;
+        i.cost = {0, 4.4, 0.5, 1.6};
         return i;
       }()),
       c_(std::move(config)),

@@ -57,6 +57,7 @@ IntersectionTask::IntersectionTask(envs::IntersectionConfig env)
         i.default_algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc"};
         i.default_demos = {2, 5, 10, 20};
         i.paper_curve = "intersection_paper.csv";
+        i.cost = {12, 1.8, 0.5, 2.6};
         i.tests = {{1, "as trained", "total cost", true},
                    {2, "human ignores the car", "total cost", true},
                    {3, "car starts outside the training region", "total cost", true}};

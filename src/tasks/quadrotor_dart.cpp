@@ -96,7 +96,7 @@ datasets::Dataset QuadrotorTask::collect_rounds(const std::vector<int64_t>& roun
     if (r + 1 == rounds.size()) break;
     // The learner on the data so far (the task's BC settings), resumable.
     auto config = train_config("bc");
-    config.algorithm_label = "dart_learner";
+    config.algorithm = "dart_learner";
     config.seed = derive_seed(seed, SeedPurpose::kDartLearner, {r});
     config.out_dir = fmt::format("{}/learner_round{}", work_dir, r + 1);
     config.resume = true;

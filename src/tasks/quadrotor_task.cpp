@@ -73,6 +73,7 @@ QuadrotorTask::QuadrotorTask(QuadrotorTaskConfig config)
         i.tests = {{1, "action noise", "success rate", false}};
         // Demonstration d is flown from seeds of (seed, d, attempt), so the data nests.
         i.nested_demos = true;
+        i.cost = {5, 0.5, 1, 6.5};  // model-based Stable-BC through the quadrotor's dynamics
         return i;
       }()),
       c_(std::move(config)) {}
@@ -113,22 +114,25 @@ training::TrainRunConfig QuadrotorTask::train_defaults() const {
   return c;
 }
 
-EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
-  check_policy(policy);
-  EvalResult r;
-  r.test_case = o.test_case;
-  r.test_name = test_name(o.test_case);
-  const double noise = o.action_noise >= 0 ? o.action_noise : c_.test_noise;
-  if (!std::isfinite(noise)) throw UsageError("--action-noise must be a finite number");
-  const double noise_std[3] = {noise * 1.0, noise * c_.room.max_angle, noise * c_.room.max_angle};
-  const auto lo = c_.room.lower_bound(), hi = c_.room.upper_bound();
+namespace {
 
-  // All rollouts advance together (one batched policy call per step); each has
-  // its own derived seed, so the result does not depend on the batching.
+// Every test flight of an evaluation, flown to its end: the rooms where they
+// ended and, for the first `plotted`, the paths.
+struct Flights {
+  std::vector<envs::QuadrotorRoom> rooms;
+  std::vector<Flown> flown;
+};
+
+// All rollouts advance together (one batched policy call per step); each has
+// its own derived seed, so the result does not depend on the batching.
+Flights fly(const QuadrotorTaskConfig& c, models::ExportedPolicy& policy, const EvalOptions& o, double noise) {
+  const double noise_std[3] = {noise * 1.0, noise * c.room.max_angle, noise * c.room.max_angle};
+  const auto lo = c.room.lower_bound(), hi = c.room.upper_bound();
   const int64_t n = o.rollouts;
-  std::vector<envs::QuadrotorRoom> rooms(static_cast<size_t>(n), envs::QuadrotorRoom(c_.room));
+  Flights f{std::vector<envs::QuadrotorRoom>(static_cast<size_t>(n), envs::QuadrotorRoom(c.room)),
+            std::vector<Flown>(static_cast<size_t>(n))};
+  auto& rooms = f.rooms;
   std::vector<std::mt19937_64> rngs;
-  std::vector<Flown> flown(static_cast<size_t>(n));
   for (int64_t k = 0; k < n; ++k) {
     rngs.push_back(make_rng(o.seed, SeedPurpose::kRollout, {static_cast<uint64_t>(k)}));
     rooms[k].reset(rngs.back());
@@ -156,43 +160,66 @@ EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOpt
       }
       if (keep_paths && k < o.plotted) {
         const auto& x = rooms[k].state();
-        flown[k].p.push_back({x[0], x[1], x[2]});
+        f.flown[k].p.push_back({x[0], x[1], x[2]});
       }
       rooms[k].step(u);  // clipped to the bounds again inside
     }
   }
+  for (int64_t k = 0; k < n; ++k) {
+    f.flown[k].status = rooms[k].status();
+    if (keep_paths && k < o.plotted) {
+      const auto& x = rooms[k].state();
+      f.flown[k].p.push_back({x[0], x[1], x[2]});
+    }
+  }
+  return f;
+}
+
+// The success rate with its Wilson interval, the time to the goal and how
+// the other flights ended.
+void score(const QuadrotorTaskConfig& c, const Flights& f, double noise, EvalResult& r) {
+  const int64_t n = static_cast<int64_t>(f.rooms.size());
   int64_t reached = 0, obstacle = 0, wall = 0, timeout = 0;
   double steps_to_goal = 0;
-  for (int64_t k = 0; k < n; ++k) {
-    const auto st = rooms[k].status();
+  for (const auto& room : f.rooms) {
+    const auto st = room.status();
     r.scores.push_back(st == envs::FlightStatus::kReached ? 1.0 : 0.0);
     reached += st == envs::FlightStatus::kReached;
     obstacle += st == envs::FlightStatus::kObstacle;
     wall += st == envs::FlightStatus::kWall;
     timeout += st == envs::FlightStatus::kTimeout;
-    if (st == envs::FlightStatus::kReached) steps_to_goal += static_cast<double>(rooms[k].t());
-    flown[k].status = st;
-    if (keep_paths && k < o.plotted) {
-      const auto& x = rooms[k].state();
-      flown[k].p.push_back({x[0], x[1], x[2]});
-    }
+    if (st == envs::FlightStatus::kReached) steps_to_goal += static_cast<double>(room.t());
   }
   r.mean = stats::mean(r.scores);
   r.sem = stats::sem(r.scores);
   const auto ci = stats::wilson_interval(reached, n);
   r.details = {{"success_ci95_low", ci.low},
                {"success_ci95_high", ci.high},
-               {"mean_time_to_goal_s", reached ? steps_to_goal / static_cast<double>(reached) * c_.room.dt : NAN},
+               {"mean_time_to_goal_s", reached ? steps_to_goal / static_cast<double>(reached) * c.room.dt : NAN},
                {"obstacle_collisions", static_cast<double>(obstacle)},
                {"wall_collisions", static_cast<double>(wall)},
                {"timeouts", static_cast<double>(timeout)},
                {"action_noise", noise}};
-  if (keep_paths) {
-    flown.resize(static_cast<size_t>(std::min(n, o.plotted)));
+}
+
+}  // namespace
+
+EvalResult QuadrotorTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
+  check_policy(policy);
+  EvalResult r;
+  r.test_case = o.test_case;
+  r.test_name = test_name(o.test_case);
+  const double noise = o.action_noise >= 0 ? o.action_noise : c_.test_noise;
+  if (!std::isfinite(noise)) throw UsageError("--action-noise must be a finite number");
+  auto flights = fly(c_, policy, o, noise);
+  score(c_, flights, noise, r);
+  if (!o.plot_path.empty()) {
+    const int64_t n = o.rollouts;
+    flights.flown.resize(static_cast<size_t>(std::min(n, o.plotted)));
     plot::render_png(o.plot_path,
-                     plot_flights(c_, flown,
+                     plot_flights(c_, flights.flown,
                                   fmt::format("quadrotor, action noise {}: {} of {} flights shown, success rate {:.2f}",
-                                              noise, flown.size(), n, r.mean)),
+                                              noise, flights.flown.size(), n, r.mean)),
                      1200, 600);
   }
   return r;

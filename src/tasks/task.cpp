@@ -1,6 +1,8 @@
 #include "stablebc/tasks/task.h"
 
 #include <algorithm>
+#include <cmath>
+#include <memory>
 
 #include "stablebc/common/error.h"
 #include "stablebc/tasks/air_hockey_task.h"
@@ -81,7 +83,41 @@ void Task::check_policy(const models::ExportedPolicy& policy) const {
     throw InputError(policy.path() + ": policy was exported for task '" + task + "', not '" + name() + "'");
 }
 
-std::vector<std::string> task_list() { return {"intersection", "quadrotor", "visual", "air_hockey"}; }
+double Task::estimated_run_seconds(const std::string& name, int64_t amount) const {
+  const auto& alg = algorithm(name);
+  const auto& c = info_.cost;
+  const double bc = c.a + c.b * std::pow(static_cast<double>(amount), c.p);
+  return bc * (alg.loss == algorithms::Loss::kStableBC ? c.stable_bc : 1.0) * alg.relative_cost;
+}
+
+namespace {
+
+// The registry: one line per task, in the paper's order (tables and figures
+// follow it). A new task is its files and one line here.
+struct TaskEntry {
+  const char* name;
+  std::unique_ptr<Task> (*make)();
+};
+
+template <class T>
+std::unique_ptr<Task> make() {
+  return std::make_unique<T>();
+}
+
+constexpr TaskEntry kTasks[] = {
+    {"intersection", make<IntersectionTask>},
+    {"quadrotor", make<QuadrotorTask>},
+    {"visual", make<VisualTask>},
+    {"air_hockey", make<AirHockeyTask>},
+};
+
+}  // namespace
+
+std::vector<std::string> task_list() {
+  std::vector<std::string> names;
+  for (const auto& t : kTasks) names.emplace_back(t.name);
+  return names;
+}
 
 std::string task_names() {
   std::string s;
@@ -90,10 +126,8 @@ std::string task_names() {
 }
 
 std::unique_ptr<Task> make_task(const std::string& name) {
-  if (name == "intersection") return std::make_unique<IntersectionTask>();
-  if (name == "quadrotor") return std::make_unique<QuadrotorTask>();
-  if (name == "visual") return std::make_unique<VisualTask>();
-  if (name == "air_hockey") return std::make_unique<AirHockeyTask>();
+  for (const auto& t : kTasks)
+    if (name == t.name) return t.make();
   throw UsageError("unknown task '" + name + "' (expected one of: " + task_names() + ")");
 }
 

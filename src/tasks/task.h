@@ -51,6 +51,17 @@ struct TestCondition {
 };
 
 /// What a task is, as data.
+/// What one run of a task costs on one core, for ordering a grid's runs and
+/// for its ETA, planning only: a BC run on `amount` takes a + b * amount^p
+/// seconds (fitted to runs on the 2-core machine of this project), a
+/// Stable-BC run `stable_bc` times that (the loss's cost depends on the task:
+/// the Jacobian's size, the model-based form). An algorithm multiplies it by
+/// its relative_cost (algorithms/algorithm.h).
+struct RunCost {
+  double a = 20, b = 0.5, p = 1;
+  double stable_bc = 2;
+};
+
 struct TaskInfo {
   std::string name;
   int64_t nx = 0, ny = 0, nu = 0;
@@ -69,6 +80,7 @@ struct TaskInfo {
   /// The published curve to draw dashed in the summary figure: a CSV under the
   /// reference data folder (method,test_case,demos,cost); empty: none.
   std::string paper_curve;
+  RunCost cost;  ///< one run's cost, for planning
 };
 
 class Task {
@@ -116,6 +128,9 @@ class Task {
 
   /// The algorithm `name`; UsageError unless this task supports it.
   const algorithms::Algorithm& algorithm(const std::string& name) const;
+  /// Seconds of one core a run of `algorithm` on `amount` takes (RunCost
+  /// times the algorithm's relative_cost): the one cost model of the runner.
+  double estimated_run_seconds(const std::string& algorithm, int64_t amount) const;
   /// train_defaults() with `algorithm`'s loss applied.
   training::TrainRunConfig train_config(const std::string& algorithm) const;
   /// What `algorithm` trains on, made from the demonstrations.

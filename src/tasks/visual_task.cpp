@@ -79,6 +79,7 @@ VisualTask::VisualTask(VisualTaskConfig config)
         // Point i is drawn from the seed of (seed, i).
         i.nested_demos = true;
         i.trains_encoder = true;
+        i.cost = {45, 0.04, 1, 1.5};
         return i;
       }()),
       c_(std::move(config)) {}

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "stablebc/datasets/batching.h"
@@ -27,160 +26,21 @@ std::string to_string(InputNormalization n) {
   return n == InputNormalization::kNone ? "none" : "data";
 }
 
-void resolve_algorithm(TrainRunConfig& c) {
-  if (c.algorithm == "bc") {
-    c.trainer.loss.form = loss::LossForm::kBC;
-  } else if (c.algorithm == "stable_bc") {
-    c.trainer.loss.form = c.model_based ? loss::LossForm::kModelBased : loss::LossForm::kModelFree;
-  } else {
-    throw InputError("unknown algorithm '" + c.algorithm + "' (expected bc or stable_bc)");
-  }
+Loss parse_loss(const std::string& name) {
+  if (name == "bc") return Loss::kBC;
+  if (name == "stable_bc") return Loss::kStableBC;
+  throw InputError("unknown loss '" + name + "' (expected bc or stable_bc)");
 }
 
-std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_train,
-                        int64_t n_val) {
-  const auto& t = c.trainer;
-  nlohmann::json j = {
-      {"task", c.task},
-      {"algorithm", c.algorithm_label.empty() ? c.algorithm : c.algorithm_label},
-      {"loss", c.algorithm},
-      {"loss_form", loss::to_string(t.loss.form)},
-      {"dynamics", c.dynamics},
-      {"hidden", c.hidden},
-      {"activation", models::to_string(c.activation)},
-      {"normalization", c.input_mean.empty() ? to_string(c.normalization) : "fixed"},
-      {"input_mean", c.input_mean},
-      {"input_std", c.input_std},
-      {"output_scale", c.output_scale},
-      {"output_offset", c.output_offset},
-      {"lambda1_a2", t.loss.lambda_a2},
-      {"lambda2_eig", t.loss.lambda_eig},
-      {"eig_reduction", loss::to_string(t.loss.eigen.reduction)},
-      {"stability", loss::to_string(t.loss.eigen.stability)},
-      {"stability_dt", t.loss.eigen.dt},
-      {"stability_margin", t.loss.eigen.margin},
-      {"lr", t.lr},
-      {"weight_decay", t.weight_decay},
-      {"epochs", t.epochs},
-      {"batch_size", batch_size},
-      {"val_fraction", c.val_fraction},
-      {"encoder", c.encoder_path},
-      {"seed", c.seed},
-      {"train_rows", n_train},
-      {"validation_rows", n_val},
-  };
-  return j.dump(2) + "\n";
-}
+std::string to_string(Loss loss) { return loss == Loss::kBC ? "bc" : "stable_bc"; }
 
-namespace {
-
-template <class T>
-T value_of(const nlohmann::json& j, const std::string& key, const std::string& source) {
-  try {
-    return j.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw InputError(fmt::format("{}: key '{}' has the wrong type ({})", source, key, j.at(key).dump()));
-  }
-}
-
-}  // namespace
-
-void apply_config_json(TrainRunConfig& c, const std::string& text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(fmt::format("{}: not JSON ({})", source, e.what()));
-  }
-  if (!j.is_object()) throw InputError(source + ": expected a JSON object of settings");
-  auto& t = c.trainer;
-  for (const auto& [key, value] : j.items()) {
-    auto get_string = [&] { return value_of<std::string>(j, key, source); };
-    auto get_double = [&] { return value_of<double>(j, key, source); };
-    auto get_doubles = [&] { return value_of<std::vector<double>>(j, key, source); };
-    auto get_int = [&] {
-      if (!value.is_number_integer()) throw InputError(fmt::format("{}: key '{}' must be an integer, got {}", source, key, value.dump()));
-      return value.get<int64_t>();
-    };
-    try {
-      if (key == "task") c.task = get_string();
-      else if (key == "algorithm") c.algorithm_label = get_string();
-      else if (key == "loss") {
-        c.algorithm = get_string();
-        if (c.algorithm != "bc" && c.algorithm != "stable_bc")
-          throw InputError(fmt::format("{}: key 'loss' must be bc or stable_bc, got '{}'", source, c.algorithm));
-      }
-      else if (key == "loss_form") {
-        const auto form = loss::parse_loss_form(get_string());
-        if (form != loss::LossForm::kBC) c.model_based = form == loss::LossForm::kModelBased;
-      } else if (key == "dynamics") c.dynamics = get_string();
-      else if (key == "hidden") {
-        c.hidden.clear();
-        if (!value.is_array() || value.empty())
-          throw InputError(fmt::format("{}: key 'hidden' must be a list of positive integers, got {}", source, value.dump()));
-        for (const auto& w : value) {
-          if (!w.is_number_integer() || w.get<int64_t>() <= 0)
-            throw InputError(fmt::format("{}: key 'hidden' must be a list of positive integers, got {}", source, value.dump()));
-          c.hidden.push_back(w.get<int64_t>());
-        }
-      }
-      else if (key == "activation") c.activation = models::parse_activation(get_string());
-      else if (key == "normalization") {
-        const auto n = get_string();
-        if (n != "fixed") c.normalization = parse_normalization(n);
-      } else if (key == "input_mean") c.input_mean = get_doubles();
-      else if (key == "input_std") c.input_std = get_doubles();
-      else if (key == "output_scale") c.output_scale = get_doubles();
-      else if (key == "output_offset") c.output_offset = get_doubles();
-      else if (key == "lambda1_a2") t.loss.lambda_a2 = get_double();
-      else if (key == "lambda2_eig") t.loss.lambda_eig = get_double();
-      else if (key == "eig_reduction") t.loss.eigen.reduction = loss::parse_reduction(get_string());
-      else if (key == "stability") t.loss.eigen.stability = loss::parse_stability(get_string());
-      else if (key == "stability_dt") t.loss.eigen.dt = get_double();
-      else if (key == "stability_margin") t.loss.eigen.margin = get_double();
-      else if (key == "lr") t.lr = get_double();
-      else if (key == "weight_decay") t.weight_decay = get_double();
-      else if (key == "epochs") t.epochs = get_int();
-      else if (key == "batch_size") t.batch_size = get_int();
-      else if (key == "val_fraction") c.val_fraction = get_double();
-      else if (key == "encoder") c.encoder_path = get_string();
-      else if (key == "seed") {
-        if (!value.is_number_unsigned())
-          throw InputError(fmt::format("{}: key 'seed' must be a non-negative integer, got {}", source, value.dump()));
-        c.seed = value.get<uint64_t>();
-      } else if (key == "train_rows" || key == "validation_rows") continue;  // the data's, not settings
-      else throw InputError(fmt::format("{}: unknown key '{}'", source, key));
-    } catch (const InputError& e) {
-      const std::string what = e.what();
-      if (what.rfind(source, 0) == 0) throw;
-      throw InputError(fmt::format("{}: key '{}': {}", source, key, what));
-    }
-  }
-  const bool fixed = j.contains("normalization") && j.at("normalization") == "fixed";
-  if (fixed && c.input_mean.empty())
-    throw InputError(source + ": normalization 'fixed' needs input_mean and input_std");
-  if (j.contains("normalization") && !fixed) {
-    c.input_mean.clear();
-    c.input_std.clear();
-  }
-  if (t.epochs <= 0) throw InputError(fmt::format("{}: key 'epochs' must be positive, got {}", source, t.epochs));
-  if (t.batch_size < 0)
-    throw InputError(fmt::format("{}: key 'batch_size' must be >= 0, got {}", source, t.batch_size));
-  if (!(t.lr > 0)) throw InputError(fmt::format("{}: key 'lr' must be positive, got {}", source, t.lr));
-  for (auto [name, v] : {std::pair<const char*, double>{"lambda1_a2", t.loss.lambda_a2},
-                         {"lambda2_eig", t.loss.lambda_eig}, {"weight_decay", t.weight_decay}})
-    if (!(v >= 0) || !std::isfinite(v))
-      throw InputError(fmt::format("{}: key '{}' must be a finite number >= 0, got {}", source, name, v));
-  if (!(c.val_fraction >= 0 && c.val_fraction <= 0.95))
-    throw InputError(fmt::format("{}: key 'val_fraction' must be in 0..0.95, got {}", source, c.val_fraction));
-  if (!(t.loss.eigen.dt > 0) || !std::isfinite(t.loss.eigen.dt))
-    throw InputError(fmt::format("{}: key 'stability_dt' must be a positive number, got {}", source, t.loss.eigen.dt));
-  if (!(t.loss.eigen.margin >= 0 && t.loss.eigen.margin < 1))
-    throw InputError(fmt::format("{}: key 'stability_margin' must be in [0, 1), got {}", source, t.loss.eigen.margin));
+void resolve_loss_form(TrainRunConfig& c) {
+  if (c.loss == Loss::kBC) c.trainer.loss.form = loss::LossForm::kBC;
+  else c.trainer.loss.form = c.model_based ? loss::LossForm::kModelBased : loss::LossForm::kModelFree;
 }
 
 TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std::ostream* log) {
-  resolve_algorithm(c);
+  resolve_loss_form(c);
   // With an encoder the policy learns on the codes of y.
   models::Autoencoder encoder{nullptr};
   datasets::Dataset data = raw;
@@ -223,7 +83,7 @@ TrainRunResult run_training(TrainRunConfig c, const datasets::Dataset& raw, std:
   ensure_directory(c.out_dir);
   c.trainer.seed = c.seed;
   c.trainer.checkpoint_path = c.out_dir + "/checkpoint.pt";
-  const std::string label = c.algorithm_label.empty() ? c.algorithm : c.algorithm_label;
+  const std::string label = c.algorithm.empty() ? to_string(c.loss) : c.algorithm;
   if (c.trainer.label == "train") c.trainer.label = label;
   Trainer trainer(policy, dyn.get(), c.trainer, log);
   const int64_t batch = trainer.resolved_batch_size(split.train.size());

@@ -13,6 +13,7 @@
 
 #include "stablebc/datasets/dataset.h"
 #include "stablebc/models/policy.h"
+#include "stablebc/training/train_settings.h"
 #include "stablebc/training/trainer.h"
 
 namespace stablebc::training {
@@ -21,10 +22,15 @@ enum class InputNormalization { kNone, kData };  ///< kData: per-column mean/std
 InputNormalization parse_normalization(const std::string& name);
 std::string to_string(InputNormalization n);
 
+/// The training loss; which form of Stable-BC (paper Eq. 7 or 11) is `model_based`.
+enum class Loss { kBC, kStableBC };
+Loss parse_loss(const std::string& name);  ///< "bc" | "stable_bc"; InputError otherwise
+std::string to_string(Loss loss);
+
 struct TrainRunConfig {
   std::string task = "generic";             ///< recorded in the exported policy
-  std::string algorithm = "bc";             ///< bc | stable_bc: the loss
-  std::string algorithm_label;              ///< recorded name (e.g. ccil); empty: algorithm
+  Loss loss = Loss::kBC;                    ///< the loss trained with
+  std::string algorithm;                    ///< recorded name (e.g. ccil); empty: the loss's name
   bool model_based = false;                 ///< Stable-BC form (paper Eq. 7 instead of Eq. 11)
   std::string dynamics = "single_integrator";
   std::vector<int64_t> hidden = {64, 64};   ///< hidden layer widths
@@ -49,23 +55,12 @@ struct TrainRunResult {
   std::string config_json;  ///< what was written to config.json
 };
 
-/// Applies the algorithm name to trainer.loss (form) and checks the config;
-/// throws InputError for an unknown algorithm or an impossible combination.
-void resolve_algorithm(TrainRunConfig& config);
+/// Applies the loss and model_based to trainer.loss.form.
+void resolve_loss_form(TrainRunConfig& config);
 
 TrainRunResult run_training(TrainRunConfig config, const datasets::Dataset& data,
                             std::ostream* log);
 
-/// The resolved configuration as JSON text (what a run writes as config.json).
-std::string config_json(const TrainRunConfig& config, int64_t batch_size, int64_t n_train,
-                        int64_t n_val);
-
-/// Applies a configuration in config_json's format (a run's config.json, or
-/// any subset of its keys) over `config`: each key present replaces its
-/// setting. train_rows and validation_rows describe the run's data and are
-/// not settings. InputError naming `source` and the key for an unknown key, a
-/// value of the wrong type or an impossible combination. Fed back with the
-/// same data, a run's config.json reproduces the run bit for bit.
-void apply_config_json(TrainRunConfig& config, const std::string& json_text, const std::string& source);
+// config_json and apply_config_json: train_settings.h.
 
 }  // namespace stablebc::training

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <torch/torch.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -34,10 +35,12 @@ std::string fingerprint(const TrainerOptions& o, const models::Policy& policy,
   const std::string criterion = e.stability == loss::Stability::kContinuous
                                     ? ""  // as before the criterion existed: older checkpoints still resume
                                     : fmt::format(" discrete(dt={:.17g},margin={:.17g})", e.dt, e.margin);
-  return fmt::format("form={} l_a2={:.17g} l_eig={:.17g} red={}{} lr={:.17g} wd={:.17g} batch={} "
+  // Clipping joined later: unclipped runs keep the fingerprint of their older checkpoints.
+  const std::string clip = o.grad_clip > 0 ? fmt::format(" clip={:.17g}", o.grad_clip) : "";
+  return fmt::format("form={} l_a2={:.17g} l_eig={:.17g} red={}{} lr={:.17g} wd={:.17g}{} batch={} "
                      "seed={} policy={}-{}[{}]{}-{} maps={:.17g} data={}:{:.17g}",
                      loss::to_string(o.loss.form), o.loss.lambda_a2, o.loss.lambda_eig,
-                     loss::to_string(e.reduction), criterion, o.lr, o.weight_decay, batch_size,
+                     loss::to_string(e.reduction), criterion, o.lr, o.weight_decay, clip, batch_size,
                      o.seed, p.nx(), p.ny(), widths, models::to_string(p.activation()), p.nu(),
                      maps, train.size(), checksum);
 }
@@ -87,6 +90,125 @@ int64_t Trainer::resolved_batch_size(int64_t n_train) const {
   return std::max<int64_t>(1, n_train / 10);
 }
 
+namespace {
+
+// What one epoch's steps add up (the means of an EpochRecord, before dividing).
+struct EpochSums {
+  double total = 0, mse = 0, eig = 0, a2 = 0;
+  int64_t steps = 0, unstable = 0, skipped = 0;
+  // Each step's count of zeroed eigenvalue gradients, filled in by its backward pass.
+  std::vector<std::shared_ptr<int64_t>> zeroed;
+};
+
+// The step's loss terms as doubles; TrainingDiverged on a non-finite total.
+std::array<double, 4> finite_terms(const loss::LossTerms& terms, const std::string& label, int64_t epoch,
+                                   size_t step) {
+  auto values = torch::stack({terms.total, terms.mse, terms.eig, terms.a2}).detach().to(torch::kFloat64).contiguous();
+  const double* v = values.data_ptr<double>();
+  if (!std::isfinite(v[0]))
+    throw TrainingDiverged(fmt::format(
+        "[{}] loss became non-finite at epoch {}, step {}: total {} (mse {}, eig {}, a2 {}); "
+        "try a smaller learning rate or lambda",
+        label, epoch, step + 1, v[0], v[1], v[2], v[3]));
+  return {v[0], v[1], v[2], v[3]};
+}
+
+// The loss of each step was finite, but the last update may not be.
+void expect_finite_weights(models::Policy policy, const std::string& label, int64_t epoch,
+                           double mean_loss) {
+  const std::string bad = models::first_non_finite(models::named_weights(*policy));
+  if (!bad.empty())
+    throw TrainingDiverged(fmt::format(
+        "[{}] weight '{}' became NaN or infinite in epoch {} (its mean loss was {:.5g}); "
+        "try a smaller learning rate or lambda",
+        label, bad, epoch, mean_loss));
+}
+
+// Finite weights can still overflow in the forward pass (weights of 1e20
+// after a huge learning rate): a policy whose actions on its own training
+// states are not finite is a diverged run, not a result.
+void expect_finite_actions(models::Policy policy, const torch::Tensor& state, const std::string& label,
+                           int64_t epochs) {
+  torch::NoGradGuard no_grad;
+  const int64_t n = state.size(0);
+  const auto finite = torch::isfinite(policy->forward(state)).all(1);
+  const int64_t bad = n - finite.sum().item<int64_t>();
+  if (bad > 0)
+    throw TrainingDiverged(fmt::format(
+        "[{}] after epoch {} the policy's action is NaN or infinite on {} of its {} training "
+        "states; try a smaller learning rate or lambda",
+        label, epochs, bad, n));
+}
+
+EpochRecord epoch_record(const EpochSums& s, int64_t epoch, int64_t rows) {
+  EpochRecord rec;
+  rec.epoch = epoch;
+  const double steps = static_cast<double>(s.steps);
+  rec.total = s.total / steps;
+  rec.mse = s.mse / steps;
+  rec.eig = s.eig / steps;
+  rec.a2 = s.a2 / steps;
+  rec.unstable_fraction = static_cast<double>(s.unstable) / static_cast<double>(rows);
+  rec.skipped_samples = s.skipped;
+  for (const auto& z : s.zeroed) rec.zeroed_gradients += *z;
+  return rec;
+}
+
+// "[label] epoch   100/4000  loss ... unstable 3.1%  0m12s eta 7m40s"
+std::string progress_line(const EpochRecord& rec, const TrainerOptions& o, bool have_val, double per_epoch) {
+  return fmt::format(
+      "[{}] epoch {:>5}/{}  loss {:.5g} (mse {:.5g} eig {:.4g} a2 {:.4g}){}  unstable {:.1f}%"
+      "{}  {} eta {}\n",
+      o.label, rec.epoch, o.epochs, rec.total, rec.mse, rec.eig, rec.a2,
+      have_val ? fmt::format("  val {:.5g}", rec.val_mse) : "", 100.0 * rec.unstable_fraction,
+      rec.skipped_samples + rec.zeroed_gradients > 0
+          ? fmt::format("  guarded {}+{}", rec.skipped_samples, rec.zeroed_gradients)
+          : "",
+      format_duration(rec.seconds), format_duration(per_epoch * static_cast<double>(o.epochs - rec.epoch)));
+}
+
+// One pass over the batches: a step each, clipped when asked, every loss finite.
+EpochSums run_epoch(models::Policy policy, const dynamics::Dynamics* dyn, const TrainerOptions& o,
+                    const std::vector<std::vector<int64_t>>& batches, const torch::Tensor& state,
+                    const torch::Tensor& target, int64_t epoch, torch::optim::Optimizer& optimizer) {
+  const loss::PolicyFn policy_fn = [policy](const torch::Tensor& s) mutable { return policy->forward(s); };
+  EpochSums sums;
+  sums.zeroed.reserve(batches.size());
+  for (size_t b = 0; b < batches.size(); ++b) {
+    const auto& rows = batches[b];
+    auto idx = torch::from_blob(const_cast<int64_t*>(rows.data()), {static_cast<int64_t>(rows.size())}, torch::kLong);
+    auto terms = loss::stable_bc_loss(policy_fn, dyn, state.index_select(0, idx), target.index_select(0, idx),
+                                      policy->options().nx(), o.loss);
+    const auto v = finite_terms(terms, o.label, epoch, b);
+    sums.total += v[0], sums.mse += v[1], sums.eig += v[2], sums.a2 += v[3];
+    sums.unstable += terms.eigen.unstable_samples;
+    sums.skipped += terms.eigen.skipped_nonfinite + terms.eigen.skipped_defective;
+    policy->zero_grad(/*set_to_none=*/true);  // backward then moves its gradients in
+    terms.total.backward();
+    sums.zeroed.push_back(terms.eigen.zeroed_gradients);
+    if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(policy->parameters(), o.grad_clip);
+    optimizer.step();
+  }
+  sums.steps = static_cast<int64_t>(batches.size());
+  return sums;
+}
+
+// The checkpoint to continue from with `resume`, else a fresh start.
+CheckpointState resume_from(bool resume, const TrainerOptions& o, const std::string& print, models::Policy policy,
+                            FusedAdam& optimizer, std::ostream* log) {
+  CheckpointState ckpt;
+  if (!resume || !std::filesystem::exists(o.checkpoint_path)) return ckpt;
+  ckpt = load_checkpoint(o.checkpoint_path, print, policy, optimizer);
+  if (ckpt.epoch > o.epochs)
+    throw InputError(fmt::format("{}: checkpoint is at epoch {}, beyond the {} epochs asked for; "
+                                 "ask for at least {} or start in another folder",
+                                 o.checkpoint_path, ckpt.epoch, o.epochs, ckpt.epoch));
+  if (log) *log << fmt::format("[{}] resumed from {} at epoch {}\n", o.label, o.checkpoint_path, ckpt.epoch);
+  return ckpt;
+}
+
+}  // namespace
+
 std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
                                       const datasets::Dataset& validation, bool resume) {
   TORCH_CHECK(train.size() > 0, "Trainer: the training set is empty");
@@ -111,120 +233,40 @@ std::vector<EpochRecord> Trainer::fit(const datasets::Dataset& train,
   FusedAdam optimizer(policy_->parameters(),
                       torch::optim::AdamOptions(options_.lr).weight_decay(options_.weight_decay));
   const std::string print = fingerprint(options_, policy_, train, batch_size);
-  CheckpointState ckpt;
   const bool checkpoints = !options_.checkpoint_path.empty();
-  if (resume && checkpoints && std::filesystem::exists(options_.checkpoint_path)) {
-    ckpt = load_checkpoint(options_.checkpoint_path, print, policy_, optimizer);
-    if (ckpt.epoch > options_.epochs)
-      throw InputError(fmt::format("{}: checkpoint is at epoch {}, beyond the {} epochs asked for; "
-                                   "ask for at least {} or start in another folder",
-                                   options_.checkpoint_path, ckpt.epoch, options_.epochs, ckpt.epoch));
-    if (log_)
-      *log_ << fmt::format("[{}] resumed from {} at epoch {}\n", options_.label,
-                           options_.checkpoint_path, ckpt.epoch);
-  }
+  CheckpointState ckpt = resume_from(resume && checkpoints, options_, print, policy_, optimizer, log_);
   auto& history = ckpt.history;
-  const loss::PolicyFn policy_fn = [this](const torch::Tensor& s) { return policy_->forward(s); };
   const double seconds_before = history.empty() ? 0.0 : history.back().seconds;
   const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return seconds_before +
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
   const int64_t first_epoch = ckpt.epoch + 1;
   policy_->train();
   for (int64_t epoch = first_epoch; epoch <= options_.epochs; ++epoch) {
     const auto batches = datasets::make_batches(datasets::epoch_order(n, options_.seed, epoch), batch_size);
-    // sums over the epoch's steps: total, mse, eig, a2
-    double sums[4] = {0, 0, 0, 0};
-    int64_t unstable = 0, skipped = 0;
-    std::vector<std::shared_ptr<int64_t>> zeroed;
-    zeroed.reserve(batches.size());
-    for (size_t b = 0; b < batches.size(); ++b) {
-      auto& rows = batches[b];
-      auto idx = torch::from_blob(const_cast<int64_t*>(rows.data()),
-                                  {static_cast<int64_t>(rows.size())}, torch::kLong);
-      auto terms = loss::stable_bc_loss(policy_fn, dyn_, state.index_select(0, idx),
-                                        target.index_select(0, idx), popt.nx(), options_.loss);
-      auto values = torch::stack({terms.total, terms.mse, terms.eig, terms.a2})
-                        .detach().to(torch::kFloat64).contiguous();
-      const double* v = values.data_ptr<double>();
-      if (!std::isfinite(v[0]))
-        throw TrainingDiverged(fmt::format(
-            "[{}] loss became non-finite at epoch {}, step {}: total {} (mse {}, eig {}, a2 {}); "
-            "try a smaller learning rate or lambda",
-            options_.label, epoch, b + 1, v[0], v[1], v[2], v[3]));
-      for (int k = 0; k < 4; ++k) sums[k] += v[k];
-      unstable += terms.eigen.unstable_samples;
-      skipped += terms.eigen.skipped_nonfinite + terms.eigen.skipped_defective;
-      policy_->zero_grad(/*set_to_none=*/true);  // backward then moves its gradients in
-      terms.total.backward();
-      zeroed.push_back(terms.eigen.zeroed_gradients);
-      optimizer.step();
-    }
-    // The loss of each step was finite, but the last update may not be.
-    const std::string bad = models::first_non_finite(models::named_weights(*policy_));
-    if (!bad.empty())
-      throw TrainingDiverged(fmt::format(
-          "[{}] weight '{}' became NaN or infinite in epoch {} (its mean loss was {:.5g}); "
-          "try a smaller learning rate or lambda",
-          options_.label, bad, epoch, sums[0] / static_cast<double>(batches.size())));
-    EpochRecord rec;
-    rec.epoch = epoch;
-    const double steps = static_cast<double>(batches.size());
-    rec.total = sums[0] / steps;
-    rec.mse = sums[1] / steps;
-    rec.eig = sums[2] / steps;
-    rec.a2 = sums[3] / steps;
-    rec.unstable_fraction = static_cast<double>(unstable) / static_cast<double>(n);
-    rec.skipped_samples = skipped;
-    for (const auto& z : zeroed) rec.zeroed_gradients += *z;
+    const EpochSums sums = run_epoch(policy_, dyn_, options_, batches, state, target, epoch, optimizer);
+    expect_finite_weights(policy_, options_.label, epoch, sums.total / static_cast<double>(sums.steps));
+    EpochRecord rec = epoch_record(sums, epoch, n);
     const bool log_now = options_.log_every > 0 &&
                          (epoch % options_.log_every == 0 || epoch == options_.epochs || epoch == 1);
     if (have_val && (log_now || epoch == options_.epochs)) {
       torch::NoGradGuard no_grad;
       rec.val_mse = torch::mse_loss(policy_->forward(val_state), val_target).item<double>();
     }
-    rec.seconds = elapsed();
+    rec.seconds = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     history.push_back(rec);
     if (log_now && log_) {
-      const double per_epoch = (rec.seconds - seconds_before) /
-                               static_cast<double>(epoch - first_epoch + 1);
-      *log_ << fmt::format(
-          "[{}] epoch {:>5}/{}  loss {:.5g} (mse {:.5g} eig {:.4g} a2 {:.4g}){}  unstable {:.1f}%"
-          "{}  {} eta {}\n",
-          options_.label, epoch, options_.epochs, rec.total, rec.mse, rec.eig, rec.a2,
-          have_val ? fmt::format("  val {:.5g}", rec.val_mse) : "",
-          100.0 * rec.unstable_fraction,
-          rec.skipped_samples + rec.zeroed_gradients > 0
-              ? fmt::format("  guarded {}+{}", rec.skipped_samples, rec.zeroed_gradients)
-              : "",
-          format_duration(rec.seconds),
-          format_duration(per_epoch * static_cast<double>(options_.epochs - epoch)));
+      const double per_epoch = (rec.seconds - seconds_before) / static_cast<double>(epoch - first_epoch + 1);
+      *log_ << progress_line(rec, options_, have_val, per_epoch);
       log_->flush();
     }
     const bool ckpt_now = checkpoints && (epoch == options_.epochs ||
-                                          (options_.checkpoint_every > 0 &&
-                                           epoch % options_.checkpoint_every == 0));
+                                          (options_.checkpoint_every > 0 && epoch % options_.checkpoint_every == 0));
     if (ckpt_now) {
       ckpt.epoch = epoch;
       save_checkpoint(options_.checkpoint_path, print, policy_, optimizer, ckpt);
     }
   }
   policy_->eval();
-  // Finite weights can still overflow in the forward pass (weights of 1e20
-  // after a huge learning rate): a policy whose actions on its own training
-  // states are not finite is a diverged run, not a result.
-  {
-    torch::NoGradGuard no_grad;
-    const auto finite = torch::isfinite(policy_->forward(state)).all(1);
-    const int64_t bad = n - finite.sum().item<int64_t>();
-    if (bad > 0)
-      throw TrainingDiverged(fmt::format(
-          "[{}] after epoch {} the policy's action is NaN or infinite on {} of its {} training "
-          "states; try a smaller learning rate or lambda",
-          options_.label, options_.epochs, bad, n));
-  }
+  expect_finite_actions(policy_, state, options_.label, options_.epochs);
   return history;
 }
 

@@ -22,6 +22,7 @@ struct TrainerOptions {
   loss::StableBcLossOptions loss;   ///< form, lambdas, reduction
   double lr = 1e-4;                 ///< Adam learning rate
   double weight_decay = 0.0;        ///< Adam L2 weight decay
+  double grad_clip = 0.0;           ///< largest total L2 norm of the gradient per step; 0: no clipping
   int64_t epochs = 4000;            ///< passes over the training data
   int64_t batch_size = 0;           ///< rows per step; 0: training rows / 10 (the reference)
   uint64_t seed = 0;                ///< shuffling seed (weights are seeded by the caller)

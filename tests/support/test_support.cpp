@@ -6,6 +6,9 @@
 #include <fstream>
 #include <random>
 
+#include "stablebc/common/atomic_file.h"
+#include "stablebc/models/initialization.h"
+
 namespace stablebc::testing {
 
 TempDir::TempDir() {
@@ -25,6 +28,13 @@ TempDir::~TempDir() {
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_text_file(path)); }
+
+void SeededTest::SetUp() {
+  torch::manual_seed(kSeed);
+  gen = models::make_generator(kSeed);
 }
 
 ::testing::AssertionResult all_close(const torch::Tensor& a, const torch::Tensor& b, double atol,

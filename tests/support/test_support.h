@@ -1,9 +1,11 @@
 #pragma once
-// Shared test helpers: temporary folders, tolerance checks that report the
-// largest error, and a seeding fixture.
+// Shared test helpers: temporary folders, file readers, tolerance checks
+// that report the largest error, and a seeding fixture.
 #include <gtest/gtest.h>
 #include <torch/types.h>
 
+#include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace stablebc::testing {
@@ -22,6 +24,20 @@ class TempDir {
 
 // Writes `text` to `path`.
 void write_file(const std::string& path, const std::string& text);
+
+// The JSON document in `path` (the file's text: stablebc::read_text_file).
+nlohmann::json read_json(const std::string& path);
+
+// A fixture for tests that draw random numbers: each test starts with
+// torch's default generator seeded with kSeed, and `gen` is a generator of
+// its own with that seed, so that a test's numbers do not depend on which
+// tests ran before it in the same process.
+class SeededTest : public ::testing::Test {
+ protected:
+  static constexpr uint64_t kSeed = 0;
+  void SetUp() override;
+  at::Generator gen;
+};
 
 // Passes when max |a - b| <= atol + rtol * max |b|; the message gives the largest error.
 ::testing::AssertionResult all_close(const torch::Tensor& a, const torch::Tensor& b,

@@ -15,9 +15,11 @@
 #include "stablebc/dynamics/quadrotor_model.h"
 #include "stablebc/envs/quadrotor_room.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/experts/mppi.h"
 #include "stablebc/stats/summary.h"
 #include "stablebc/tasks/quadrotor_task.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {
@@ -232,17 +234,16 @@ TEST(QuadrotorTask, EvaluationCountsEveryOutcome) {
 TEST(QuadrotorTask, ReproduceSharesOnePoolPerRepetition) {
   auto task = small_task();
   TempDir dir;
-  experiments::ReproduceOptions o;
+  auto o = stablebc::testing::small_grid(dir.file("exp"));
   o.demos = {2, 3};
   o.reps = 1;
   o.algorithms = {"bc", "dart"};
-  o.jobs = 2;
-  o.out_dir = dir.file("exp");
   o.rollouts = 2;
   o.epochs = 2;
   std::ostringstream log;
   const auto records = experiments::reproduce(task, o, log);
   EXPECT_EQ(records.size(), 4u);
+  experiments::write_summary(task, o.out_dir, records, "", log);
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/data/expert_rep0.csv"));
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/data/dart_rounds2-3_rep0.csv"));
   EXPECT_FALSE(std::filesystem::exists(o.out_dir + "/data/demos2_rep0.csv"));

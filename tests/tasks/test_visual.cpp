@@ -13,6 +13,7 @@
 #include "stablebc/envs/point_mass.h"
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/tasks/visual_task.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {
@@ -133,12 +134,9 @@ TEST(VisualTask, TrainsTheAutoencoderOnceAndReproducesEndToEnd) {
   EXPECT_NE(log.str().find("reusing"), std::string::npos);
   EXPECT_EQ(std::filesystem::last_write_time(config.encoder_path), stamp);
 
-  experiments::ReproduceOptions o;
+  auto o = stablebc::testing::small_grid(dir.file("exp"));
   o.demos = {20, 30};
   o.reps = 1;
-  o.algorithms = {"bc", "stable_bc"};
-  o.jobs = 2;
-  o.out_dir = dir.file("exp");
   o.rollouts = 10;
   o.epochs = 2;
   const auto records = experiments::reproduce(task, o, log);

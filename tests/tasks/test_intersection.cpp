@@ -94,8 +94,8 @@ TEST(IntersectionTask, CcilAlgorithmsTrainOnAugmentedData) {
   EXPECT_EQ(task.training_data("bc", d, 0).size(), 40);
   EXPECT_EQ(task.training_data("ccil", d, 0).size(), 160);
   EXPECT_EQ(task.training_data("ccil_stable_bc", d, 0).size(), 160);
-  EXPECT_EQ(task.train_config("ccil_stable_bc").algorithm, "stable_bc");
-  EXPECT_EQ(task.train_config("ccil").algorithm, "bc");
+  EXPECT_EQ(task.train_config("ccil_stable_bc").loss, training::Loss::kStableBC);
+  EXPECT_EQ(task.train_config("ccil").loss, training::Loss::kBC);
   EXPECT_THROW_WITH(task.train_config("dart"), UsageError, "no algorithm 'dart'");
 }
 

@@ -12,9 +12,13 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/experiments/blas_kernels.h"
+#include "stablebc/experiments/grid_run.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/experiments/run_record.h"
 #include "stablebc/tasks/intersection_task.h"
+#include "stablebc/common/atomic_file.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {
@@ -23,24 +27,9 @@ namespace {
 using stablebc::testing::TempDir;
 namespace fs = std::filesystem;
 
-ReproduceOptions tiny(const std::string& out) {
-  ReproduceOptions o;
-  o.demos = {2};
-  o.reps = 2;
-  o.algorithms = {"bc", "stable_bc"};
-  o.jobs = 2;
-  o.out_dir = out;
-  o.rollouts = 3;
-  o.epochs = 3;
-  return o;
-}
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using stablebc::testing::small_grid;
+ReproduceOptions tiny(const std::string& out) { return small_grid(out); }
+std::string read(const std::string& path) { return read_text_file(path); }
 
 // A run whose training resumed from its checkpoint (here: killed after its
 // last epoch, before its record) counts the earlier process's training time.
@@ -72,6 +61,7 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
   std::ostringstream log;
   const auto records = reproduce(task, tiny(out), log);
   ASSERT_EQ(records.size(), 4u);
+  write_summary(task, out, records, "", log);
   EXPECT_TRUE(fs::exists(out + "/runs/stable_bc/demos2_rep1.json"));
   EXPECT_TRUE(fs::exists(out + "/data/demos2_rep0.csv"));
   const auto csv = read(out + "/summary.csv");
@@ -105,7 +95,7 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
 TEST(Reproduce, SchedulesTheSmallestAmountFirstAndTheCostlierAlgorithmFirstWithinIt) {
   std::vector<RunKey> runs{{"bc", 20, 0}, {"stable_bc", 20, 0}, {"bc", 5, 0},
                            {"stable_bc", 5, 1}, {"bc", 5, 1},  {"stable_bc", 5, 0}};
-  schedule_runs(runs);
+  schedule_runs(tasks::IntersectionTask(), runs);
   std::vector<std::string> ids;
   for (const auto& k : runs) ids.push_back(k.id());
   EXPECT_EQ(ids, (std::vector<std::string>{"stable_bc/demos5_rep1", "stable_bc/demos5_rep0", "bc/demos5_rep0",
@@ -146,6 +136,8 @@ TEST(Reproduce, OneJobAndTwoJobsGiveTheSameRecords) {
   two.out_dir = dir.file("two");
   auto a = reproduce(task, one, log);
   auto b = reproduce(task, two, log);
+  write_summary(task, one.out_dir, a, "", log);
+  write_summary(task, two.out_dir, b, "", log);
   ASSERT_EQ(a.size(), 6u);
   ASSERT_EQ(a.size(), b.size());
   auto by_id = [](std::vector<RunRecord>& v) {

@@ -14,6 +14,7 @@
 #include "stablebc/models/autoencoder.h"
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/training/checkpoint.h"
+#include "stablebc/common/atomic_file.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {
@@ -21,10 +22,7 @@ namespace {
 
 using stablebc::testing::TempDir;
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read_all(const std::string& path) { return read_text_file(path); }
 
 void write_all(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;

@@ -15,6 +15,7 @@
 #include "stablebc/experiments/stability_table.h"
 #include "stablebc/stats/rm_anova.h"
 #include "stablebc/tasks/task.h"
+#include "stablebc/common/atomic_file.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {
@@ -202,12 +203,7 @@ void write_folder(const std::string& dir, const std::string& task, const std::ve
   }
 }
 
-std::string read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read(const std::string& path) { return read_text_file(path); }
 
 TEST(PaperReport, FromRecordsAloneAndTheSameTwice) {
   TempDir dir;

@@ -25,7 +25,9 @@ TEST(AlgorithmRegistry, NamesAreUniqueAndEveryReferenceResolves) {
       EXPECT_TRUE(names.count(b)) << a.name << " is compared with unknown " << b;
       EXPECT_NE(b, a.name);
     }
-    if (!a.learned_dynamics_variant.empty()) EXPECT_TRUE(names.count(a.learned_dynamics_variant)) << a.name;
+    if (!a.learned_dynamics_variant.empty()) {
+      EXPECT_TRUE(names.count(a.learned_dynamics_variant)) << a.name;
+    }
   }
   EXPECT_THROW_WITH(find_algorithm("sbc"), UsageError, "unknown algorithm 'sbc'", "stable_bc");
   EXPECT_EQ(with_ccil_dynamics("ccil", "learned"), "ccil_learned");
@@ -41,8 +43,8 @@ TEST(AlgorithmRegistry, EveryTaskOffersOnlyRegisteredAlgorithmsAndTrainsTheirLos
       SCOPED_TRACE(name + " / " + alg);
       const auto& a = find_algorithm(alg);
       const auto c = task->train_config(alg);
-      EXPECT_EQ(c.algorithm, a.loss == Loss::kBC ? "bc" : "stable_bc");
-      EXPECT_EQ(c.algorithm_label, alg);
+      EXPECT_EQ(c.loss, a.loss);
+      EXPECT_EQ(c.algorithm, alg);
     }
     EXPECT_THROW_WITH(task->train_config("no_such"), UsageError, "no algorithm 'no_such'");
   }
@@ -67,7 +69,7 @@ TEST(BcStateNoise, PerturbsTheStatesAndKeepsTheLabels) {
   // The same seed gives the same copies; another seed other copies.
   EXPECT_TRUE(torch::equal(data.x, task->training_data("bc_state_noise", demos, 4).x));
   EXPECT_FALSE(torch::equal(data.x, task->training_data("bc_state_noise", demos, 5).x));
-  EXPECT_EQ(task->train_config("bc_state_noise").algorithm, "bc");
+  EXPECT_EQ(task->train_config("bc_state_noise").loss, Loss::kBC);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "stablebc/experiments/reproduce.h"
 #include "stablebc/experiments/sweep.h"
 #include "stablebc/tasks/intersection_task.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {
@@ -23,37 +24,28 @@ namespace {
 using stablebc::testing::TempDir;
 namespace fs = std::filesystem;
 
-ReproduceOptions tiny(const std::string& out) {
-  ReproduceOptions o;
-  o.demos = {2};
-  o.reps = 2;
-  o.algorithms = {"stable_bc"};
-  o.jobs = 2;
-  o.out_dir = out;
-  o.rollouts = 3;
-  o.epochs = 3;
-  return o;
-}
+using stablebc::testing::read_json;
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
+ReproduceOptions tiny(const std::string& out) {
+  auto o = stablebc::testing::small_grid(out);
+  o.algorithms = {"stable_bc"};
+  return o;
 }
 
 TEST(TrainingSettings, AssignmentsBecomeTypedJsonWithThePapersNames) {
   const auto j = nlohmann::json::parse(
-      training_settings_from({"lambda1=0.5", "lambda2=100", "hidden=128,128", "stability=discrete", "lr=1e-3"}));
+      training::settings_from_assignments({"lambda1=0.5", "lambda2=100", "hidden=128,128", "stability=discrete", "lr=1e-3"}));
   EXPECT_EQ(j.at("lambda1_a2"), 0.5);
   EXPECT_EQ(j.at("lambda2_eig"), 100);
   EXPECT_EQ(j.at("hidden"), nlohmann::json::array({128, 128}));
   EXPECT_EQ(j.at("stability"), "discrete");
   EXPECT_DOUBLE_EQ(j.at("lr").get<double>(), 1e-3);
   // Over a base: the assignment wins, the rest stays.
-  const auto over = nlohmann::json::parse(training_settings_from({"lambda=1e-6"}, R"({"lambda2_eig": 3, "lr": 1})"));
+  const auto over = nlohmann::json::parse(training::settings_from_assignments({"lambda=1e-6"}, R"({"lambda2_eig": 3, "lr": 1})"));
   EXPECT_EQ(over.at("lambda2_eig"), 1e-6);
   EXPECT_EQ(over.at("lr"), 1);
-  EXPECT_THROW_WITH(training_settings_from({"lambda2"}), UsageError, "KEY=VALUE", "lambda2");
-  EXPECT_THROW_WITH(training_settings_from({"=3"}), UsageError, "KEY=VALUE");
+  EXPECT_THROW_WITH(training::settings_from_assignments({"lambda2"}), UsageError, "KEY=VALUE", "lambda2");
+  EXPECT_THROW_WITH(training::settings_from_assignments({"=3"}), UsageError, "KEY=VALUE");
 }
 
 TEST(TrainingSettings, ReachEveryRunAndDefineTheFolder) {
@@ -62,7 +54,7 @@ TEST(TrainingSettings, ReachEveryRunAndDefineTheFolder) {
   tasks::IntersectionTask task;
   std::ostringstream log;
   auto o = tiny(out);
-  o.training = training_settings_from({"lambda1=0.5", "stability=discrete"});
+  o.training = training::settings_from_assignments({"lambda1=0.5", "stability=discrete"});
   const auto records = reproduce(task, o, log);
   ASSERT_EQ(records.size(), 2u);
   for (const auto& r : records) {
@@ -77,14 +69,14 @@ TEST(TrainingSettings, ReachEveryRunAndDefineTheFolder) {
   EXPECT_EQ(read_json(out + "/experiment.json").at("training").at("lambda1_a2"), 0.5);
   // Other settings in the same folder would mix two experiments.
   auto other = tiny(out);
-  other.training = training_settings_from({"lambda1=1"});
+  other.training = training::settings_from_assignments({"lambda1=1"});
   EXPECT_THROW_WITH(reproduce(task, other, log), InputError, "training", "0.5", "another --out");
   // Keys that name the run, and bad values, stop the reproduction before its first run.
   auto named = tiny(dir.file("named"));
   named.training = R"({"seed": 4})";
   EXPECT_THROW_WITH(reproduce(task, named, log), UsageError, "'seed' names the run");
   auto bad = tiny(dir.file("bad"));
-  bad.training = training_settings_from({"stability_margin=1.5"});
+  bad.training = training::settings_from_assignments({"stability_margin=1.5"});
   EXPECT_THROW_WITH(reproduce(task, bad, log), InputError, "stability_margin", "[0, 1)");
   EXPECT_FALSE(fs::exists(dir.file("bad/runs")));
   // The settings file of a results folder carries them back.

@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/seed.h"
 #include "stablebc/dynamics/single_integrator.h"
 #include "stablebc/training/demo_data.h"
 #include "stablebc/training/train_run.h"
@@ -27,7 +28,7 @@ datasets::Dataset small_data() {
 
 TrainRunConfig stable_config(const std::string& out, int64_t epochs) {
   TrainRunConfig c;
-  c.algorithm = "stable_bc";
+  c.loss = training::Loss::kStableBC;
   c.hidden = {16, 16};
   c.seed = 3;
   c.trainer.epochs = epochs;
@@ -110,11 +111,36 @@ TEST(Trainer, DefaultBatchIsTenthOfTheData) {
   EXPECT_EQ(t.resolved_batch_size(5), 1);
 }
 
-TEST(Trainer, UnknownAlgorithmIsAnInputError) {
+TEST(Trainer, GradClipBoundsTheStepAndIsInertAboveTheNorm) {
   TempDir dir;
-  auto c = stable_config(dir.path(), 1);
-  c.algorithm = "gail";
-  EXPECT_THROW_WITH(run_training(c, small_data(), nullptr), InputError, "unknown algorithm 'gail'");
+  const auto data = small_data();
+  auto plain = stable_config(dir.file("plain"), 3);
+  models::Policy initial(models::PolicyOptions(data.nx(), data.ny(), data.nu()).hidden(plain.hidden));
+  initial->reset_parameters(models::make_generator(derive_seed(plain.seed, SeedPurpose::kWeights)));
+  const auto w0 = weights(initial);  // what run_training starts from
+  const auto base = run_training(plain, data, nullptr);
+  auto loose = plain;  // far above any gradient norm here: clipping never acts
+  loose.trainer.grad_clip = 1e9;
+  loose.out_dir = dir.file("loose");
+  EXPECT_TRUE(identical(weights(base.policy), weights(run_training(loose, data, nullptr).policy)));
+  auto tight = plain;  // gradients of norm 1e-12 meet Adam's eps (1e-8): steps ~1e-4 of the unclipped
+  tight.trainer.grad_clip = 1e-12;
+  tight.out_dir = dir.file("tight");
+  const auto clipped = weights(run_training(tight, data, nullptr).policy);
+  double moved_base = 0, moved_clipped = 0;
+  const auto wb = weights(base.policy);
+  for (size_t i = 0; i < w0.size(); ++i) {
+    moved_base += (wb[i] - w0[i]).abs().sum().item<double>();
+    moved_clipped += (clipped[i] - w0[i]).abs().sum().item<double>();
+  }
+  EXPECT_GT(moved_base, 0);
+  EXPECT_LT(moved_clipped, 1e-2 * moved_base) << moved_clipped << " vs " << moved_base;
+}
+
+TEST(Trainer, UnknownLossIsAnInputError) {
+  EXPECT_THROW_WITH(parse_loss("gail"), InputError, "unknown loss 'gail'", "bc or stable_bc");
+  EXPECT_EQ(parse_loss("stable_bc"), Loss::kStableBC);
+  EXPECT_EQ(to_string(Loss::kBC), "bc");
 }
 
 TEST(Trainer, APolicyWhoseActionsOverflowIsNotWritten) {
@@ -161,7 +187,7 @@ TEST(Trainer, RefusedResumeLeavesTheFolderConfigAlone) {
   std::ifstream before_in(dir.file("config.json"));
   const std::string before{std::istreambuf_iterator<char>(before_in), {}};
   auto bc = stable_config(dir.path(), 2);
-  bc.algorithm = "bc";
+  bc.loss = training::Loss::kBC;
   bc.resume = true;
   EXPECT_THROW(run_training(bc, data, nullptr), InputError);
   std::ifstream after_in(dir.file("config.json"));

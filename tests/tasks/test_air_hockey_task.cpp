@@ -14,7 +14,9 @@
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/common/error.h"
 #include "stablebc/experiments/reproduce.h"
+#include "stablebc/experiments/summary_report.h"
 #include "stablebc/tasks/air_hockey_task.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {
@@ -103,10 +105,12 @@ TEST(AirHockeyTask, PixelsOutsideTheImageAreNamed) {
                     "385x203");
 }
 
-TEST(AirHockeyTask, EvaluatesBothMetricsOnTheSameRolloutsAndRecordsAVideo) {
+// Its policy's weights come from torch's default generator, seeded per test.
+class AirHockeyPolicy : public stablebc::testing::SeededTest {};
+
+TEST_F(AirHockeyPolicy, EvaluatesBothMetricsOnTheSameRolloutsAndRecordsAVideo) {
   TempDir dir;
   const tasks::AirHockeyTask task;
-  torch::manual_seed(0);
   models::Policy policy(models::PolicyOptions(2, 4, 2).hidden({8}));
   models::export_policy(policy, {"bc", "single_integrator", "air_hockey"}, dir.file("p.pt"));
   models::ExportedPolicy exported(dir.file("p.pt"));
@@ -158,11 +162,10 @@ TEST(AirHockeyTask, ReproducesPerPlayerAndPooledAmountsWithTheAnova) {
   config.recording_seconds = 12;  // short recordings: 240 rows per player
   config.combined_seconds = 100;  // drawn from all ten recordings
   const tasks::AirHockeyTask task(config);
-  experiments::ReproduceOptions o;
+  auto o = stablebc::testing::small_grid(dir.file("exp"));
   o.demos = {5, 10, 100};
   o.reps = 3;
-  o.jobs = 2;
-  o.out_dir = dir.file("exp");
+  o.algorithms.clear();  // the task's own: BC and Stable-BC
   o.rollouts = 2;
   o.epochs = 2;
   std::ostringstream log;
@@ -176,6 +179,7 @@ TEST(AirHockeyTask, ReproducesPerPlayerAndPooledAmountsWithTheAnova) {
     EXPECT_EQ(r.train_rows, r.key.demos * 20) << r.key.id();
     EXPECT_EQ(r.tests.size(), 3u);
   }
+  experiments::write_summary(task, o.out_dir, records, "", log);
   std::ifstream in(o.out_dir + "/summary.md");
   const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(md.find("Repeated-measures ANOVA: stable_bc vs bc x seconds of data in {5, 10}"), std::string::npos);

@@ -8,10 +8,12 @@
 namespace stablebc::augment {
 namespace {
 
-TEST(Ccil, CopiesReachTheDemonstratedNextState) {
-  torch::manual_seed(0);
-  const auto d = datasets::make_dataset(torch::randn({10, 2}, torch::kFloat64), torch::randn({10, 2}, torch::kFloat64),
-                                        torch::randn({10, 2}, torch::kFloat64));
+class Ccil : public stablebc::testing::SeededTest {};
+
+TEST_F(Ccil, CopiesReachTheDemonstratedNextState) {
+  const auto d = datasets::make_dataset(torch::randn({10, 2}, gen, torch::kFloat64),
+                                        torch::randn({10, 2}, gen, torch::kFloat64),
+                                        torch::randn({10, 2}, gen, torch::kFloat64));
   const auto a = ccil_augment(d, {3, 0.2}, 4);
   ASSERT_EQ(a.size(), 40);
   for (int64_t c = 1; c <= 3; ++c) {

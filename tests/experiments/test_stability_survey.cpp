@@ -16,6 +16,7 @@
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/tasks/intersection_task.h"
 #include "stablebc/training/stability_report.h"
+#include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::experiments {
@@ -126,14 +127,8 @@ TEST(StabilitySurvey, InspectsEveryRunOnItsRepetitionsBcDataAndKeepsWhatIsDone) 
   TempDir dir;
   const std::string out = dir.file("exp");
   tasks::IntersectionTask task;
-  ReproduceOptions o;
-  o.demos = {2};
-  o.reps = 2;
-  o.algorithms = {"bc", "stable_bc"};
-  o.jobs = 2;
-  o.out_dir = out;
+  auto o = stablebc::testing::small_grid(out);
   o.rollouts = 2;
-  o.epochs = 3;
   std::ostringstream log;
   reproduce(task, o, log);
 

@@ -1,0 +1,17 @@
+#include "tests/support/small_grid.h"
+
+namespace stablebc::testing {
+
+experiments::ReproduceOptions small_grid(const std::string& out) {
+  experiments::ReproduceOptions o;
+  o.demos = {2};
+  o.reps = 2;
+  o.algorithms = {"bc", "stable_bc"};
+  o.jobs = 2;
+  o.out_dir = out;
+  o.rollouts = 3;
+  o.epochs = 3;
+  return o;
+}
+
+}  // namespace stablebc::testing

@@ -1,0 +1,13 @@
+#pragma once
+// The runner's smallest useful grid, for tests that reproduce end to end.
+#include <string>
+
+#include "stablebc/experiments/reproduce.h"
+
+namespace stablebc::testing {
+
+// 2 demonstrations, 2 repetitions, BC and Stable-BC, 3 epochs, 3 rollouts per
+// test, 2 parallel jobs, into `out`. Tests change the fields they are about.
+experiments::ReproduceOptions small_grid(const std::string& out);
+
+}  // namespace stablebc::testing
