@@ -117,35 +117,26 @@ target_link_libraries(stablebc_tasks
   PRIVATE fmt::fmt mujoco::mujoco OpenMP::OpenMP_CXX $<BUILD_INTERFACE:Boost::headers>
           $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:Eigen3::Eigen>)
 
-# stablebc::experiments: the resumable experiment runner and its reports.
-stablebc_add_library(experiments
-  HEADER_DIRS src/experiments
+# The experiments layer, in three parts (one namespace, stablebc::experiments):
+# stablebc::runner: the resumable experiment runner (grid, one run, worker
+# pool, settings, results folders, job lists, profiles).
+stablebc_add_library(runner
+  HEADER_DIRS src/runner
   SOURCES
-    src/experiments/run_record.cpp
-    src/experiments/grid_settings.cpp
-    src/experiments/experiment_folder.cpp
-    src/experiments/data_plan.cpp
-    src/experiments/run_grid.cpp
-    src/experiments/grid_run.cpp
-    src/experiments/run_pool.cpp
-    src/experiments/reproduce.cpp
-    src/experiments/job_lists.cpp
-    src/experiments/markdown.cpp
-    src/experiments/cells.cpp
-    src/experiments/summary_report.cpp
-    src/experiments/claims.cpp
-    src/experiments/html_page.cpp
-    src/experiments/paper_report.cpp
-    src/experiments/results_folder.cpp
-    src/experiments/stability_table.cpp
-    src/experiments/encoder_table.cpp
-    src/experiments/stability_survey.cpp
-    src/experiments/sweep.cpp
-    src/experiments/profile.cpp
-    src/experiments/run_eta.cpp
-    src/experiments/code_version.cpp
-    src/experiments/blas_kernels.cpp)
-target_link_libraries(stablebc_experiments
+    src/runner/run_record.cpp
+    src/runner/grid_settings.cpp
+    src/runner/experiment_folder.cpp
+    src/runner/data_plan.cpp
+    src/runner/run_grid.cpp
+    src/runner/grid_run.cpp
+    src/runner/run_pool.cpp
+    src/runner/reproduce.cpp
+    src/runner/job_lists.cpp
+    src/runner/profile.cpp
+    src/runner/run_eta.cpp
+    src/runner/code_version.cpp
+    src/runner/blas_kernels.cpp)
+target_link_libraries(stablebc_runner
   PUBLIC stablebc_tasks
   PRIVATE fmt::fmt Threads::Threads ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # The commit the library is built from, refreshed at every build: run records name it.
@@ -154,10 +145,49 @@ add_custom_target(stablebc_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/WriteCommit.cmake
   BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/stablebc_commit.h
   COMMENT "Noting the source commit")
-add_dependencies(stablebc_experiments stablebc_commit)
-target_include_directories(stablebc_experiments PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
-set_source_files_properties(src/experiments/code_version.cpp PROPERTIES
+add_dependencies(stablebc_runner stablebc_commit)
+target_include_directories(stablebc_runner PRIVATE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+set_source_files_properties(src/runner/code_version.cpp PROPERTIES
                             COMPILE_DEFINITIONS STABLEBC_VERSION="${PROJECT_VERSION}")
+
+# stablebc::reports: what a results folder says (summaries, claims, the paper
+# report and its HTML page), read from run records.
+stablebc_add_library(reports
+  HEADER_DIRS src/reports
+  SOURCES
+    src/reports/markdown.cpp
+    src/reports/cells.cpp
+    src/reports/summary_report.cpp
+    src/reports/claims.cpp
+    src/reports/html_page.cpp
+    src/reports/paper_report.cpp
+    src/reports/results_folder.cpp
+    src/reports/stability_table.cpp
+    src/reports/encoder_table.cpp)
+target_link_libraries(stablebc_reports
+  PUBLIC stablebc_runner
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+
+# stablebc::studies: experiments over the runner's grids (a profile run
+# whole, sweeps of a setting, the stability survey of a folder's policies).
+stablebc_add_library(studies
+  HEADER_DIRS src/studies
+  SOURCES
+    src/studies/reproduce_all.cpp
+    src/studies/sweep.cpp
+    src/studies/stability_survey.cpp)
+target_link_libraries(stablebc_studies
+  PUBLIC stablebc_reports
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+
+# stablebc::experiments: the three parts together.
+add_library(stablebc_experiments INTERFACE)
+add_library(stablebc::experiments ALIAS stablebc_experiments)
+set_target_properties(stablebc_experiments PROPERTIES EXPORT_NAME experiments)
+target_link_libraries(stablebc_experiments INTERFACE stablebc_studies)
+install(TARGETS stablebc_experiments EXPORT StableBC_experiments)
+install(EXPORT StableBC_experiments NAMESPACE stablebc:: FILE StableBC_experimentsTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/StableBC)
 
 # ---- the stablebc command line ----------------------------------------------
 add_executable(stablebc

@@ -17,8 +17,8 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/dynamics/dynamics.h"
-#include "stablebc/experiments/results_folder.h"
-#include "stablebc/experiments/stability_survey.h"
+#include "stablebc/reports/results_folder.h"
+#include "stablebc/studies/stability_survey.h"
 #include "stablebc/tasks/task.h"
 #include "stablebc/training/stability_report.h"
 

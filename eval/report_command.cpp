@@ -6,7 +6,7 @@
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
-#include "stablebc/experiments/paper_report.h"
+#include "stablebc/reports/paper_report.h"
 
 namespace stablebc::cli {
 

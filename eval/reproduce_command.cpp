@@ -16,9 +16,10 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/duration.h"
 #include "stablebc/common/error.h"
-#include "stablebc/experiments/profile.h"
-#include "stablebc/experiments/reproduce.h"
-#include "stablebc/experiments/summary_report.h"
+#include "stablebc/runner/profile.h"
+#include "stablebc/studies/reproduce_all.h"
+#include "stablebc/runner/reproduce.h"
+#include "stablebc/reports/summary_report.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {

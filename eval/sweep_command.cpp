@@ -9,7 +9,7 @@
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
-#include "stablebc/experiments/sweep.h"
+#include "stablebc/studies/sweep.h"
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::cli {

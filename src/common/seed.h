@@ -13,7 +13,7 @@ namespace stablebc {
 
 /// What a seed is for. The numbers are part of the results: never renumber.
 enum class SeedPurpose : uint64_t {
-  // The experiment runner's seeds of a run (experiments/reproduce.h).
+  // The experiment runner's seeds of a run (runner/reproduce.h).
   kRunData = 1,        ///< indices (demos, rep): the run's demonstrations, shared by the algorithms
   kRunTraining = 2,    ///< index rep: weights, split, shuffling and data transforms, shared likewise
   kRunEvaluation = 3,  ///< index rep: the test rollouts, shared likewise

@@ -5,7 +5,7 @@
 /// demonstrates (collect), its training settings (train_defaults, named once
 /// per task) and how an exported policy is tested (evaluate). How a run of an
 /// experiment gets its data is the experiment runner's data plan
-/// (experiments/data_plan.h); what only some tasks can do is a capability
+/// (runner/data_plan.h); what only some tasks can do is a capability
 /// (tasks/capabilities.h).
 #include <cstdint>
 #include <iosfwd>

@@ -4,7 +4,7 @@
 /// its epochs and, on its training images and on fresh ones, the
 /// reconstruction error and how often the decoded image's brightest pixel is
 /// the goal pixel. The visual task writes it when it trains an encoder; the
-/// paper report reads it back (experiments/encoder_table.h).
+/// paper report reads it back (reports/encoder_table.h).
 #include <cstdint>
 #include <string>
 

@@ -128,5 +128,38 @@ TEST(Docs, NoLayerComparesAnAlgorithmsName) {
   }
 }
 
+TEST(Docs, NoLayerIncludesOneAboveIt) {
+  // docs/layout.md: core < tasks < runner < reports < studies; a header of a
+  // layer includes only its own layer's and those below.
+  const std::vector<std::vector<std::string>> layers = {
+      {"common", "datasets", "dynamics", "loss", "models", "training"},
+      {"envs", "experts", "vision", "augment", "algorithms", "tasks", "stats", "plot"},
+      {"runner"},
+      {"reports"},
+      {"studies"}};
+  std::map<std::string, size_t> level;
+  for (size_t i = 0; i < layers.size(); ++i)
+    for (const auto& area : layers[i]) level[area] = i;
+  const std::regex include("#include \"stablebc/([a-z_]+)/");
+  size_t checked = 0;
+  for (const char* dir : {"src", "models", "datasets"}) {
+    for (const auto& e : fs::recursive_directory_iterator(kRoot + "/" + dir)) {
+      const auto ext = e.path().extension();
+      if (ext != ".cpp" && ext != ".h") continue;
+      const std::string area = e.path().parent_path().filename().string();
+      if (!level.count(area)) continue;  // src/cli: the command line, above every layer
+      const std::string text = read_text_file(e.path().string());
+      for (std::sregex_iterator it(text.begin(), text.end(), include), end; it != end; ++it) {
+        const std::string used = (*it)[1];
+        ASSERT_TRUE(level.count(used)) << e.path() << " includes an unknown area " << used;
+        EXPECT_LE(level[used], level[area]) << fs::relative(e.path(), kRoot) << " (" << area
+                                            << ") includes stablebc/" << used << ", a layer above it";
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 200u);
+}
+
 }  // namespace
 }  // namespace stablebc

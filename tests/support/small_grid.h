@@ -2,7 +2,7 @@
 // The runner's smallest useful grid, for tests that reproduce end to end.
 #include <string>
 
-#include "stablebc/experiments/reproduce.h"
+#include "stablebc/runner/reproduce.h"
 
 namespace stablebc::testing {
 

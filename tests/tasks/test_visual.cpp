@@ -11,7 +11,7 @@
 #include "stablebc/models/torchscript_export.h"
 #include "stablebc/common/error.h"
 #include "stablebc/envs/point_mass.h"
-#include "stablebc/experiments/reproduce.h"
+#include "stablebc/runner/reproduce.h"
 #include "stablebc/tasks/visual_task.h"
 #include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"

@@ -1,0 +1,34 @@
+#pragma once
+/// \file
+/// The paper as a whole: a profile is every task's grid (data amounts,
+/// algorithms, repetitions), run one task after the other into
+/// OUT/TASK/, each a resumable reproduction (runner/reproduce.h); the
+/// whole profile is run by studies/reproduce_all.h.
+/// `paper` is the paper's full grid; `quick` a subset of its runs, with the
+/// same seeds and settings, so that a run is never made twice whichever
+/// profile made it first.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace stablebc::experiments {
+
+struct TaskGrid {
+  std::string task;
+  std::vector<int64_t> demos;
+  std::vector<std::string> algorithms;
+  int64_t reps = 10;
+};
+
+struct Profile {
+  std::string name;
+  std::string description;
+  std::vector<TaskGrid> grids;
+};
+
+/// "quick" and "paper".
+const std::vector<Profile>& profiles();
+/// UsageError listing the names for an unknown one.
+const Profile& find_profile(const std::string& name);
+
+}  // namespace stablebc::experiments

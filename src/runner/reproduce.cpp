@@ -1,0 +1,49 @@
+#include "stablebc/runner/reproduce.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <utility>
+
+#include "stablebc/runner/experiment_folder.h"
+#include "stablebc/runner/job_lists.h"
+#include "stablebc/runner/run_grid.h"
+#include "stablebc/runner/run_pool.h"
+
+namespace stablebc::experiments {
+
+void schedule_runs(const tasks::Task& task, std::vector<RunKey>& runs) {
+  auto cost = [&](const RunKey& k) { return task.estimated_run_seconds(k.algorithm, k.demos); };
+  std::stable_sort(runs.begin(), runs.end(), [&](const RunKey& a, const RunKey& b) {
+    if (a.demos != b.demos) return a.demos < b.demos;
+    return cost(a) > cost(b);
+  });
+}
+
+std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& options, std::ostream& log) {
+  const RunGrid grid(task, options);
+  const auto& o = grid.options();
+  const ExperimentFolder folder(o.out_dir);
+  folder.refuse_foreign();  // before the lock, which would leave a file in it
+  // The single-run jobs of a job list share the folder; a whole reproduction owns it.
+  const auto owner = folder.lock("stablebc reproduce --task " + task.name(),
+                                 grid.partial() ? FolderLock::Mode::kShared : FolderLock::Mode::kExclusive);
+  folder.claim(task.name(), o);
+  // The finished runs read back (a corrupt record stops here with its name), the rest to do.
+  std::vector<RunRecord> records;
+  std::vector<RunKey> todo;
+  for (const auto& key : grid.runs()) {
+    if (std::filesystem::exists(folder.record_path(key))) records.push_back(load_record(folder.record_path(key), task.name(), key));
+    else todo.push_back(key);
+  }
+  schedule_runs(task, todo);
+  if (!o.emit_jobs.empty()) {
+    write_job_lists(task, o, todo, grid.plans(), log);
+  } else if (o.data_only) {
+    prepare_data(grid, todo, log);
+  } else {
+    for (auto& r : run_pool(grid, todo, records, log)) records.push_back(std::move(r));
+  }
+  return records;
+}
+
+}  // namespace stablebc::experiments

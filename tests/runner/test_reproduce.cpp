@@ -1,0 +1,245 @@
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <nlohmann/json.hpp>
+
+#include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
+#include "stablebc/runner/blas_kernels.h"
+#include "stablebc/runner/grid_run.h"
+#include "stablebc/runner/reproduce.h"
+#include "stablebc/reports/summary_report.h"
+#include "stablebc/runner/run_record.h"
+#include "stablebc/tasks/intersection_task.h"
+#include "stablebc/common/atomic_file.h"
+#include "tests/support/small_grid.h"
+#include "tests/support/test_support.h"
+
+namespace stablebc::experiments {
+namespace {
+
+using stablebc::testing::TempDir;
+namespace fs = std::filesystem;
+
+using stablebc::testing::small_grid;
+ReproduceOptions tiny(const std::string& out) { return small_grid(out); }
+std::string read(const std::string& path) { return read_text_file(path); }
+
+// A run whose training resumed from its checkpoint (here: killed after its
+// last epoch, before its record) counts the earlier process's training time.
+TEST(Reproduce, AResumedTrainingCountsTheTimeBeforeTheResume) {
+  TempDir dir;
+  const std::string out = dir.file("exp");
+  tasks::IntersectionTask task;
+  auto o = tiny(out);
+  o.algorithms = {"bc"};
+  o.reps = 1;
+  o.jobs = 1;
+  o.epochs = 1000;
+  std::ostringstream log;
+  reproduce(task, o, log);
+  const auto curve = read(out + "/runs/bc/demos2_rep0/loss_curve.csv");
+  const auto last = curve.substr(curve.rfind('\n', curve.size() - 2) + 1);
+  const double trained_before = std::stod(last.substr(last.rfind(',') + 1));
+  ASSERT_GT(trained_before, 0.0);
+  fs::remove(out + "/runs/bc/demos2_rep0.json");
+  const auto again = reproduce(task, o, log);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_GE(again[0].train_seconds, trained_before - 0.001);  // the curve keeps 3 decimals
+}
+
+TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
+  TempDir dir;
+  const std::string out = dir.file("exp");
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  const auto records = reproduce(task, tiny(out), log);
+  ASSERT_EQ(records.size(), 4u);
+  write_summary(task, out, records, "", log);
+  EXPECT_TRUE(fs::exists(out + "/runs/stable_bc/demos2_rep1.json"));
+  EXPECT_TRUE(fs::exists(out + "/data/demos2_rep0.csv"));
+  const auto csv = read(out + "/summary.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "alg,demos,test_case,mean,sem,n");
+  EXPECT_NE(csv.find("stable_bc,2,3,"), std::string::npos);
+  EXPECT_NE(read(out + "/summary.md").find("| stable_bc - bc | 2 | 1 |"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/figures/intersection_vs_demos.png"));
+
+  // A second call finds every run finished and repeats none.
+  const auto stamp = fs::last_write_time(out + "/runs/bc/demos2_rep0.json");
+  std::ostringstream again;
+  const auto second = reproduce(task, tiny(out), again);
+  EXPECT_NE(again.str().find("4 already finished, 0 to do"), std::string::npos) << again.str();
+  EXPECT_EQ(fs::last_write_time(out + "/runs/bc/demos2_rep0.json"), stamp);
+  ASSERT_EQ(second.size(), 4u);
+
+  // Finished runs are only reused with the settings that made them.
+  auto longer = tiny(out);
+  longer.epochs = 4;
+  EXPECT_THROW_WITH(reproduce(task, longer, again), InputError, "--epochs 3", "asks for 4");
+
+  // Same seeds, same numbers: algorithms share data and test starts per repetition.
+  const auto a = load_record(out + "/runs/bc/demos2_rep0.json", "intersection", {"bc", 2, 0});
+  const auto b = load_record(out + "/runs/stable_bc/demos2_rep0.json", "intersection", {"stable_bc", 2, 0});
+  EXPECT_EQ(a.data_seed, b.data_seed);
+  EXPECT_EQ(a.eval_seed, b.eval_seed);
+  // Records name the BLAS kernels that computed them (the process's own).
+  EXPECT_EQ(a.blas, blas_kernels());
+}
+
+TEST(Reproduce, SchedulesTheSmallestAmountFirstAndTheCostlierAlgorithmFirstWithinIt) {
+  std::vector<RunKey> runs{{"bc", 20, 0}, {"stable_bc", 20, 0}, {"bc", 5, 0},
+                           {"stable_bc", 5, 1}, {"bc", 5, 1},  {"stable_bc", 5, 0}};
+  schedule_runs(tasks::IntersectionTask(), runs);
+  std::vector<std::string> ids;
+  for (const auto& k : runs) ids.push_back(k.id());
+  EXPECT_EQ(ids, (std::vector<std::string>{"stable_bc/demos5_rep1", "stable_bc/demos5_rep0", "bc/demos5_rep0",
+                                           "bc/demos5_rep1", "stable_bc/demos20_rep0", "bc/demos20_rep0"}));
+}
+
+TEST(BlasKernels, NameTheLibraryAndItsCore) {
+  const auto s = blas_kernels();
+  if (s.rfind("OpenBLAS", 0) == 0)
+    EXPECT_NE(s.find(", core "), std::string::npos) << s;
+  else
+    EXPECT_EQ(s, "not OpenBLAS");
+}
+
+TEST(BlasKernels, TwoJobsAskingAtOnceReadTheSameName) {
+  // openblas_get_config rewrites one static buffer per call; reproduce's jobs
+  // ask from their own threads when they save a record.
+  const auto expected = blas_kernels();
+  std::atomic<int> differing{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 2000; ++i) differing += blas_kernels() != expected;
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(differing.load(), 0);
+}
+
+TEST(Reproduce, OneJobAndTwoJobsGiveTheSameRecords) {
+  TempDir dir;
+  const tasks::IntersectionTask task;
+  std::ostringstream log;
+  auto one = tiny(dir.file("one"));
+  one.jobs = 1;
+  one.algorithms = {"bc", "stable_bc", "ccil"};
+  auto two = one;
+  two.jobs = 2;
+  two.out_dir = dir.file("two");
+  auto a = reproduce(task, one, log);
+  auto b = reproduce(task, two, log);
+  write_summary(task, one.out_dir, a, "", log);
+  write_summary(task, two.out_dir, b, "", log);
+  ASSERT_EQ(a.size(), 6u);
+  ASSERT_EQ(a.size(), b.size());
+  auto by_id = [](std::vector<RunRecord>& v) {
+    std::sort(v.begin(), v.end(), [](const RunRecord& x, const RunRecord& y) { return x.key.id() < y.key.id(); });
+  };
+  by_id(a);
+  by_id(b);
+  for (size_t i = 0; i < a.size(); ++i) {
+    SCOPED_TRACE(a[i].key.id());
+    EXPECT_EQ(a[i].key.id(), b[i].key.id());
+    EXPECT_EQ(a[i].data_seed, b[i].data_seed);
+    EXPECT_EQ(a[i].train_seed, b[i].train_seed);
+    EXPECT_EQ(a[i].final_loss, b[i].final_loss);
+    EXPECT_EQ(a[i].train_rows, b[i].train_rows);
+    EXPECT_EQ(a[i].config_json, b[i].config_json);
+    for (const auto& [test, m] : a[i].tests) EXPECT_EQ(m.scores, b[i].tests.at(test).scores) << "test " << test;
+  }
+  EXPECT_EQ(read(dir.file("one/summary.csv")), read(dir.file("two/summary.csv")));
+}
+
+TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  const std::string other = dir.file("other");
+  fs::create_directories(other);
+  stablebc::testing::write_file(other + "/experiment.json", "{\"task\": \"quadrotor\"}");
+  EXPECT_THROW_WITH(reproduce(task, tiny(other), log), InputError, "task 'quadrotor'", "another --out");
+
+  const std::string stray = dir.file("stray");
+  fs::create_directories(stray);
+  stablebc::testing::write_file(stray + "/notes.txt", "mine");
+  EXPECT_THROW_WITH(reproduce(task, tiny(stray), log), InputError, "not a stablebc results folder");
+
+  const std::string out = dir.file("exp");
+  fs::create_directories(out + "/runs/bc");
+  stablebc::testing::write_file(out + "/experiment.json",
+                                "{\"task\": \"intersection\", \"seed\": 0, \"epochs\": 3, \"rollouts\": 3}");
+  stablebc::testing::write_file(out + "/runs/bc/demos2_rep1.json", "{\"task\": \"intersection\", \"alg");
+  EXPECT_THROW_WITH(reproduce(task, tiny(out), log), InputError, "demos2_rep1.json", "corrupt run record");
+}
+
+TEST(Reproduce, RecordsKeepPathsInsideTheResultsFolderRelative) {
+  const auto config = nlohmann::json::parse(record_config(
+      R"({"encoder": "/tmp/x/visual/data/demos5_rep0_prepared/autoencoder.pt", "task": "visual", "other": "/elsewhere/a",
+          "epochs": 3})",
+      "/tmp/x/visual"));
+  EXPECT_EQ(config.at("encoder"), "data/demos5_rep0_prepared/autoencoder.pt");
+  EXPECT_EQ(config.at("other"), "/elsewhere/a");
+  EXPECT_EQ(config.at("task"), "visual");
+  EXPECT_EQ(config.at("epochs"), 3);
+  // A folder whose name is a prefix of another's is not inside it.
+  EXPECT_EQ(nlohmann::json::parse(record_config(R"({"encoder": "/tmp/x/visual2/a.pt"})", "/tmp/x/visual")).at("encoder"),
+            "/tmp/x/visual2/a.pt");
+}
+
+TEST(RunRecord, RoundTripAndMismatch) {
+  TempDir dir;
+  RunRecord r;
+  r.task = "intersection";
+  r.key = {"ccil", 5, 3};
+  r.data_seed = 1ull << 63;
+  r.config_json = "{\"lr\": 0.0001}";
+  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  r.blas = "OpenBLAS 0.3.21, core Haswell";
+  save_record(r, dir.file("r.json"));
+  const auto back = load_record(dir.file("r.json"), "intersection", {"ccil", 5, 3});
+  EXPECT_EQ(back.blas, r.blas);
+  EXPECT_EQ(back.data_seed, r.data_seed);
+  EXPECT_EQ(back.tests.at(2).scores, r.tests.at(2).scores);
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"ccil", 5, 4}), InputError,
+                    "is for ccil/demos5_rep3");
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "visual", {"ccil", 5, 3}), InputError,
+                    "task 'intersection'");
+}
+
+TEST(RunRecord, AnEditedOrDamagedRecordIsRefused) {
+  TempDir dir;
+  RunRecord r;
+  r.task = "intersection";
+  r.key = {"bc", 5, 0};
+  r.config_json = "{}";
+  r.tests[1] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  save_record(r, dir.file("r.json"));
+  std::string text = read(dir.file("r.json"));
+  const auto at = text.find("-12.25");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 6, "-10.25");  // still valid JSON, another metric
+  std::ofstream(dir.file("r.json")) << text;
+  EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"bc", 5, 0}), InputError,
+                    "r.json", "fails its content hash");
+}
+
+TEST(Reproduce, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
+  TempDir dir;
+  const FolderLock first(dir.file("out"), "the first reproduce");
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  EXPECT_THROW_WITH(reproduce(task, tiny(dir.file("out")), log), InputError, "is in use by",
+                    "the first reproduce");
+  EXPECT_FALSE(fs::exists(dir.file("out/experiment.json")));
+}
+
+}  // namespace
+}  // namespace stablebc::experiments
