@@ -164,9 +164,16 @@ stablebc_add_library(reports
     src/reports/results_folder.cpp
     src/reports/stability_table.cpp
     src/reports/encoder_table.cpp)
+# cmark-gfm, GitHub's CommonMark with the table extension, renders the
+# reports' markdown as their HTML page (no CMake config: found by name).
+find_path(CMARK_GFM_INCLUDE_DIR cmark-gfm-core-extensions.h REQUIRED)
+find_library(CMARK_GFM_LIBRARY cmark-gfm REQUIRED)
+find_library(CMARK_GFM_EXTENSIONS_LIBRARY cmark-gfm-extensions REQUIRED)
+target_include_directories(stablebc_reports PRIVATE ${CMARK_GFM_INCLUDE_DIR})
 target_link_libraries(stablebc_reports
   PUBLIC stablebc_runner
-  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE fmt::fmt $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ${CMARK_GFM_EXTENSIONS_LIBRARY}
+          ${CMARK_GFM_LIBRARY})
 
 # stablebc::studies: experiments over the runner's grids (a profile run
 # whole, sweeps of a setting, the stability survey of a folder's policies).

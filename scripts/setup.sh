@@ -32,12 +32,16 @@ export DEBIAN_FRONTEND=noninteractive
 #   libgl-dev libopengl-dev           MuJoCo's CMake config requires OpenGL even for headless physics
 #   zlib1g-dev                        inflating the compressed entries of policy and checkpoint
 #                                     archives to check their CRC-32 (LibTorch does not)
+#   libcmark-gfm-dev                  the reports' HTML page: markdown rendered by GitHub's
+#   libcmark-gfm-extensions-dev       CommonMark (cmark-gfm) with its table extension;
+#                                     libcmark-dev, the reference cmark, has no tables
 #   doxygen                           the API reference of the installed headers (docs/Doxyfile;
 #                                     the api_docs test fails on any warning)
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
-  libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev doxygen"
+  libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev libcmark-gfm-dev \
+  libcmark-gfm-extensions-dev doxygen"
 
 missing=""
 for p in $PACKAGES; do

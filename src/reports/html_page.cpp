@@ -1,11 +1,14 @@
 #include "stablebc/reports/html_page.h"
 
+#include <cmark-gfm-core-extensions.h>
+#include <cmark-gfm.h>
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <cstring>
 #include <map>
-#include <sstream>
+#include <memory>
 #include <vector>
 
 #include "stablebc/common/atomic_file.h"
@@ -26,42 +29,6 @@ std::string escape(const std::string& s) {
   return out;
 }
 
-// Inline markup: `code` and **bold**, the rest escaped.
-std::string inline_html(const std::string& s) {
-  std::string out;
-  bool code = false, bold = false;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '`') {
-      out += code ? "</code>" : "<code>";
-      code = !code;
-    } else if (!code && s.compare(i, 2, "**") == 0) {
-      out += bold ? "</strong>" : "<strong>";
-      bold = !bold;
-      ++i;
-    } else {
-      out += escape(std::string(1, s[i]));
-    }
-  }
-  if (code) out += "</code>";
-  if (bold) out += "</strong>";
-  return out;
-}
-
-std::vector<std::string> table_cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  for (size_t i = 1; i < line.size(); ++i) {
-    if (line[i] == '|') {
-      const auto b = cell.find_first_not_of(' '), e = cell.find_last_not_of(' ');
-      cells.push_back(b == std::string::npos ? "" : cell.substr(b, e - b + 1));
-      cell.clear();
-    } else {
-      cell += line[i];
-    }
-  }
-  return cells;
-}
-
 // The cells of a "verdict" column are coloured by what they say.
 std::string cell_class(const std::string& text) {
   if (text.rfind("holds in part", 0) == 0) return " class=\"partly\"";
@@ -72,6 +39,7 @@ std::string cell_class(const std::string& text) {
   return "";
 }
 
+// A heading's id: its text in lower case, each run of other characters one '-'.
 std::string anchor(const std::string& text) {
   std::string a;
   for (char c : text) {
@@ -80,6 +48,90 @@ std::string anchor(const std::string& text) {
   }
   while (!a.empty() && a.back() == '-') a.pop_back();
   return a;
+}
+
+bool is(cmark_node* node, const char* type) { return std::strcmp(cmark_node_get_type_string(node), type) == 0; }
+
+// The text of a node's inline content (text and code spans), without markup.
+std::string plain_text(cmark_node* node) {
+  if (const auto t = cmark_node_get_type(node); t == CMARK_NODE_TEXT || t == CMARK_NODE_CODE) {
+    const char* literal = cmark_node_get_literal(node);
+    return literal ? literal : "";
+  }
+  std::string text;
+  for (cmark_node* c = cmark_node_first_child(node); c; c = cmark_node_next(c)) text += plain_text(c);
+  return text;
+}
+
+// Base64 data URI for an image file; PNG, JPEG and GIF, the types CommonMark's
+// safe mode lets through.
+std::string data_uri(const std::string& path) {
+  const auto dot = path.rfind('.');
+  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string type = ext == "jpg" ? "jpeg" : ext;
+  if (type != "png" && type != "jpeg" && type != "gif")
+    throw InputError(fmt::format("{}: a report image must be a .png, .jpg or .gif file", path));
+  return "data:image/" + type + ";base64," + base64(read_text_file(path));
+}
+
+// What the renderer cannot say itself: the id of each heading and the class of
+// each body cell, in document order.
+struct Attributes {
+  std::vector<std::string> heading_ids;
+  std::vector<std::string> cell_classes;
+};
+
+// Walks the document once: embeds images and collects heading ids and cell classes.
+Attributes prepare(cmark_node* document, const std::string& base_dir) {
+  Attributes out;
+  std::map<std::string, int> seen;  // a repeated heading gets "-2", "-3", ...
+  std::vector<std::string> header;  // the current table's header texts
+  std::unique_ptr<cmark_iter, void (*)(cmark_iter*)> it(cmark_iter_new(document), cmark_iter_free);
+  for (auto ev = cmark_iter_next(it.get()); ev != CMARK_EVENT_DONE; ev = cmark_iter_next(it.get())) {
+    if (ev != CMARK_EVENT_ENTER) continue;
+    cmark_node* node = cmark_iter_get_node(it.get());
+    if (cmark_node_get_type(node) == CMARK_NODE_HEADING) {
+      auto id = anchor(plain_text(node));
+      if (const int n = ++seen[id]; n > 1) id += "-" + std::to_string(n);
+      out.heading_ids.push_back(id);
+    } else if (cmark_node_get_type(node) == CMARK_NODE_IMAGE) {
+      const char* url = cmark_node_get_url(node);
+      cmark_node_set_url(node, data_uri(base_dir + "/" + (url ? url : "")).c_str());
+    } else if (is(node, "table")) {
+      header.clear();
+    } else if (is(node, "table_header") || is(node, "table_row")) {  // cmark-gfm names a header row apart
+      const bool head = is(node, "table_header");
+      size_t k = 0;
+      for (cmark_node* cell = cmark_node_first_child(node); cell; cell = cmark_node_next(cell), ++k) {
+        const auto text = plain_text(cell);
+        if (head) header.push_back(text);
+        else out.cell_classes.push_back(k < header.size() && header[k] == "verdict" ? cell_class(text) : "");
+      }
+    }
+  }
+  return out;
+}
+
+// Puts the attributes into the rendered page: the k-th "<hN>" and the k-th
+// "<td" are the k-th heading and body cell (safe mode writes no raw HTML).
+std::string decorate(const std::string& html, const Attributes& a) {
+  std::string out;
+  size_t heading = 0, cell = 0;
+  for (size_t i = 0; i < html.size(); ++i) {
+    if (html[i] == '<' && i + 3 < html.size() && html[i + 1] == 'h' && html[i + 2] >= '1' && html[i + 2] <= '6' &&
+        html[i + 3] == '>' && heading < a.heading_ids.size()) {
+      out += fmt::format("<h{} id=\"{}\">", html[i + 2], a.heading_ids[heading++]);
+      i += 3;
+    } else if (html.compare(i, 3, "<td") == 0 && i + 3 < html.size() && (html[i + 3] == '>' || html[i + 3] == ' ') &&
+               cell < a.cell_classes.size()) {
+      out += "<td" + a.cell_classes[cell++];
+      i += 2;
+    } else {
+      out += html[i];
+    }
+  }
+  return out;
 }
 
 constexpr char kStyle[] = R"(body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
@@ -119,64 +171,17 @@ std::string base64(const std::string& bytes) {
 }
 
 std::string html_page(const std::string& title, const std::string& markdown, const std::string& base_dir) {
-  std::string body, paragraph;
-  std::vector<std::string> table;
-  std::map<std::string, int> ids;  // a repeated heading gets "-2", "-3", ...
-  bool list = false;
-  auto flush = [&] {
-    if (!paragraph.empty()) body += "<p>" + inline_html(paragraph) + "</p>\n", paragraph.clear();
-    if (list) body += "</ul>\n", list = false;
-    if (!table.empty()) {
-      body += "<table>\n";
-      const auto header = table_cells(table[0]);
-      for (size_t r = 0; r < table.size(); ++r) {
-        if (r == 1 && table[r].find("---") != std::string::npos) continue;  // the separator row
-        const char* tag = r == 0 ? "th" : "td";
-        body += "<tr>";
-        const auto cells = table_cells(table[r]);
-        for (size_t k = 0; k < cells.size(); ++k) {
-          const bool verdict = r > 0 && k < header.size() && header[k] == "verdict";
-          body += fmt::format("<{}{}>{}</{}>", tag, verdict ? cell_class(cells[k]) : "", inline_html(cells[k]), tag);
-        }
-        body += "</tr>\n";
-      }
-      body += "</table>\n";
-      table.clear();
-    }
-  };
-  std::istringstream in(markdown);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) {
-      flush();
-    } else if (line[0] == '#' && line.find_first_not_of("# ") != std::string::npos) {
-      flush();
-      const auto level = std::min<size_t>(line.find_first_not_of('#'), 6);
-      const auto text = line.substr(line.find_first_not_of("# "));
-      auto id = anchor(text);
-      if (const int seen = ++ids[id]; seen > 1) id += "-" + std::to_string(seen);
-      body += fmt::format("<h{} id=\"{}\">{}</h{}>\n", level, id, inline_html(text), level);
-    } else if (line[0] == '|') {
-      if (table.empty()) flush();
-      table.push_back(line);
-    } else if (line.rfind("- ", 0) == 0) {
-      if (!list) flush(), body += "<ul>\n", list = true;
-      body += "<li>" + inline_html(line.substr(2)) + "</li>\n";
-    } else if (line.rfind("![", 0) == 0 && line.back() == ')' && line.find("](") != std::string::npos) {
-      flush();
-      const auto mid = line.find("](");
-      const auto alt = line.substr(2, mid - 2), path = line.substr(mid + 2, line.size() - mid - 3);
-      body += fmt::format("<p><img alt=\"{}\" src=\"data:image/png;base64,{}\"></p>\n", escape(alt),
-                          base64(read_text_file(base_dir + "/" + path)));
-    } else {
-      if (list || !table.empty()) flush();
-      paragraph += (paragraph.empty() ? "" : " ") + line;
-    }
-  }
-  flush();
+  cmark_gfm_core_extensions_ensure_registered();
+  std::unique_ptr<cmark_parser, void (*)(cmark_parser*)> parser(cmark_parser_new(CMARK_OPT_DEFAULT), cmark_parser_free);
+  cmark_parser_attach_syntax_extension(parser.get(), cmark_find_syntax_extension("table"));
+  cmark_parser_feed(parser.get(), markdown.data(), markdown.size());
+  std::unique_ptr<cmark_node, void (*)(cmark_node*)> document(cmark_parser_finish(parser.get()), cmark_node_free);
+  const auto attributes = prepare(document.get(), base_dir);
+  std::unique_ptr<char, void (*)(void*)> body(
+      cmark_render_html(document.get(), CMARK_OPT_DEFAULT, cmark_parser_get_syntax_extensions(parser.get())), std::free);
   return fmt::format("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n"
                      "<style>\n{}\n</style>\n</head>\n<body>\n{}</body>\n</html>\n",
-                     escape(title), kStyle, body);
+                     escape(title), kStyle, decorate(body.get(), attributes));
 }
 
 }  // namespace stablebc::experiments
