@@ -7,7 +7,7 @@ namespace stablebc::experiments {
 Cells by_cell(const std::vector<RunRecord>& records) {
   Cells cells;
   for (const auto& r : records)
-    for (const auto& [test, m] : r.tests) cells[{r.key.algorithm, r.key.demos, test}][r.key.rep] = m.mean;
+    for (const auto& [test, m] : r.tests) cells[{r.key.algorithm, r.key.amount, test}][r.key.rep] = m.mean;
   return cells;
 }
 

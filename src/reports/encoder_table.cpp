@@ -22,7 +22,7 @@ std::vector<EncoderCell> encoder_cells(const std::string& folder, const std::vec
     const auto config = nlohmann::json::parse(r.config_json);
     if (!config.contains("encoder") || !config.at("encoder").is_string()) continue;
     const std::string encoder = config.at("encoder").get<std::string>();
-    if (!encoder.empty()) encoders[r.key.demos].insert(encoder);
+    if (!encoder.empty()) encoders[r.key.amount].insert(encoder);
   }
   std::vector<EncoderCell> cells;
   for (const auto& [demos, paths] : encoders) {

@@ -161,7 +161,7 @@ std::string configuration(const TaskResults& t) {
   const auto& s = t.settings;
   std::set<int64_t> amounts;
   std::set<std::string> algs;
-  for (const auto& r : t.records) amounts.insert(r.key.demos), algs.insert(r.key.algorithm);
+  for (const auto& r : t.records) amounts.insert(r.key.amount), algs.insert(r.key.algorithm);
   std::string alg_list;
   for (const auto& a : t.task->algorithms())
     if (algs.count(a)) alg_list += (alg_list.empty() ? "" : ", ") + algorithms::find_algorithm(a).label;

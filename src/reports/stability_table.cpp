@@ -28,7 +28,7 @@ constexpr const char* kHeader =
 constexpr int kColumns = 10;
 
 bool before(const StabilityRow& a, const StabilityRow& b) {
-  return std::tie(a.key.algorithm, a.key.demos, a.key.rep) < std::tie(b.key.algorithm, b.key.demos, b.key.rep);
+  return std::tie(a.key.algorithm, a.key.amount, a.key.rep) < std::tie(b.key.algorithm, b.key.amount, b.key.rep);
 }
 
 }  // namespace
@@ -37,7 +37,7 @@ void write_stability_csv(const std::string& path, std::vector<StabilityRow> rows
   std::sort(rows.begin(), rows.end(), before);
   std::string s = std::string(kHeader) + "\n";
   for (const auto& r : rows)
-    s += fmt::format("{},{},{},{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.key.algorithm, r.key.demos,
+    s += fmt::format("{},{},{},{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.key.algorithm, r.key.amount,
                      r.key.rep, r.final_loss, r.rows, r.stable_fraction, r.discrete_stable_fraction,
                      r.max_real_eig_median, r.max_real_eig_p90, r.a2_norm_median);
   write_text_atomically(path, s);
@@ -70,7 +70,7 @@ std::vector<StabilityRow> read_stability_csv(const std::string& path) {
     r.max_real_eig_median = number_at(7);
     r.max_real_eig_p90 = number_at(8);
     r.a2_norm_median = number_at(9);
-    if (r.key.algorithm.empty() || r.key.demos <= 0 || r.key.rep < 0 || r.rows <= 0)
+    if (r.key.algorithm.empty() || r.key.amount <= 0 || r.key.rep < 0 || r.rows <= 0)
       throw_input_error(path, number, 0, "needs an algorithm, demos > 0, rep >= 0 and rows > 0");
     for (double v : {r.stable_fraction, r.discrete_stable_fraction})
       if (v < 0 || v > 1) throw_input_error(path, number, 0, fmt::format("fraction {} is outside [0, 1]", v));
@@ -96,7 +96,7 @@ std::vector<StabilityRow> current_rows(const std::vector<StabilityRow>& rows, co
 
 std::vector<StabilityCell> stability_cells(const tasks::Task& task, const std::vector<StabilityRow>& rows) {
   std::map<std::pair<std::string, int64_t>, std::vector<const StabilityRow*>> cells;
-  for (const auto& r : rows) cells[{r.key.algorithm, r.key.demos}].push_back(&r);
+  for (const auto& r : rows) cells[{r.key.algorithm, r.key.amount}].push_back(&r);
   std::vector<StabilityCell> out;
   for (const auto& a : task.algorithms())
     for (const auto& [cell, runs] : cells) {

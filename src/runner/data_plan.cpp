@@ -30,19 +30,19 @@ class FreshDemos final : public DataPlan {
   FreshDemos(const tasks::Task& task, uint64_t seed) : task_(task), seed_(seed) {}
   RunData data(const RunKey& key, DataStore& store) const override {
     RunData d;
-    d.seed = data_seed(seed_, key.demos, key.rep);
-    const std::string path = ExperimentFolder(store.out_dir()).data_file(ExperimentFolder::demos_name(key) + ".csv");
+    d.seed = data_seed(seed_, key.amount, key.rep);
+    const std::string path = ExperimentFolder(store.out_dir()).data_file(key.name() + ".csv");
     const auto held = store.hold(path);
     store.adopt(path);
     if (fs::exists(path)) {
       d.demos = datasets::load_csv(path, task_.csv_options());
     } else {
-      d.demos = task_.collect(key.demos, d.seed, nullptr);
+      d.demos = task_.collect(key.amount, d.seed, nullptr);
       datasets::save_csv(d.demos, path);
     }
     return d;
   }
-  std::string data_id(const RunKey& key) const override { return ExperimentFolder::demos_name(key); }
+  std::string data_id(const RunKey& key) const override { return key.name(); }
 
  private:
   const tasks::Task& task_;
@@ -76,7 +76,7 @@ class NestedPool final : public DataPlan {
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
     if (fs::exists(path)) pool = datasets::load_csv(path, task_.csv_options());
-    if (!pool.x.defined() || pool.num_episodes() < key.demos) {
+    if (!pool.x.defined() || pool.num_episodes() < key.amount) {
       store.log(fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name_,
                             key.rep, rounds_.back(), key.id()));
       pool = own_ ? task_.round_collection()->collect_rounds(
@@ -86,7 +86,7 @@ class NestedPool final : public DataPlan {
       datasets::save_csv(pool, path);
       store.log(fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start)));
     }
-    d.demos = datasets::first_episodes(pool, key.demos);
+    d.demos = datasets::first_episodes(pool, key.amount);
     return d;
   }
   std::string data_id(const RunKey& key) const override { return fmt::format("{}_rep{}", name_, key.rep); }
@@ -109,16 +109,16 @@ class SubjectPools final : public DataPlan {
 
   RunData data(const RunKey& key, DataStore& store) const override {
     std::vector<datasets::Dataset> recordings;
-    for (int64_t subject : subjects_.subjects_for(key.demos, key.rep))
+    for (int64_t subject : subjects_.subjects_for(key.amount, key.rep))
       recordings.push_back(recording_of(subject, key, store));
     RunData d;
-    d.seed = data_seed(seed_, key.demos, key.rep);
-    d.demos = subjects_.take_amount(recordings, key.demos, d.seed, draw_, ExperimentFolder(store.out_dir()).data_dir());
+    d.seed = data_seed(seed_, key.amount, key.rep);
+    d.demos = subjects_.take_amount(recordings, key.amount, d.seed, draw_, ExperimentFolder(store.out_dir()).data_dir());
     return d;
   }
   std::string data_id(const RunKey& key) const override {
     std::string id = "subjects";
-    for (int64_t s : subjects_.subjects_for(key.demos, key.rep)) id += fmt::format("_{}", s + 1);
+    for (int64_t s : subjects_.subjects_for(key.amount, key.rep)) id += fmt::format("_{}", s + 1);
     return id;
   }
 

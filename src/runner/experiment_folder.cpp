@@ -24,10 +24,7 @@ std::string ExperimentFolder::record_path(const RunKey& key) const { return run_
 std::string ExperimentFolder::file(const std::string& name) const { return root_ + "/" + name; }
 std::string ExperimentFolder::figure(const std::string& name) const { return root_ + "/figures/" + name + ".png"; }
 
-std::string ExperimentFolder::prepared_name(const RunKey& key) { return demos_name(key) + "_prepared"; }
-std::string ExperimentFolder::demos_name(const RunKey& key) {
-  return fmt::format("demos{}_rep{}", key.demos, key.rep);
-}
+std::string ExperimentFolder::prepared_name(const RunKey& key) { return key.name() + "_prepared"; }
 
 bool ExperimentFolder::has_marker() const { return fs::exists(marker()); }
 

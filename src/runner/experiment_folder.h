@@ -43,8 +43,6 @@ class ExperimentFolder {
   std::string figure(const std::string& name) const;         ///< `figures/NAME.png`
   /// The name of a repetition's shared task work (`demosD_repR_prepared`).
   static std::string prepared_name(const RunKey& key);
-  /// The name of a run's demonstrations file in data/ without its extension (`demosD_repR`).
-  static std::string demos_name(const RunKey& key);
 
   /// The folder has a marker.
   bool has_marker() const;

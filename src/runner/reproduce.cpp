@@ -12,9 +12,9 @@
 namespace stablebc::experiments {
 
 void schedule_runs(const tasks::Task& task, std::vector<RunKey>& runs) {
-  auto cost = [&](const RunKey& k) { return task.estimated_run_seconds(k.algorithm, k.demos); };
+  auto cost = [&](const RunKey& k) { return task.estimated_run_seconds(k.algorithm, k.amount); };
   std::stable_sort(runs.begin(), runs.end(), [&](const RunKey& a, const RunKey& b) {
-    if (a.demos != b.demos) return a.demos < b.demos;
+    if (a.amount != b.amount) return a.amount < b.amount;
     return cost(a) > cost(b);
   });
 }

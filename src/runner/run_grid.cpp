@@ -66,7 +66,7 @@ RunGrid::RunGrid(const tasks::Task& task, ReproduceOptions o) : task_(task), opt
   for (const auto& id : g.only) {  // single runs of this grid, each named as in the records' paths
     const auto key = parse_run_id(id);
     const bool in_grid = std::find(g.algorithms.begin(), g.algorithms.end(), key.algorithm) != g.algorithms.end() &&
-                         std::find(g.demos.begin(), g.demos.end(), key.demos) != g.demos.end() && key.rep >= 0 &&
+                         std::find(g.demos.begin(), g.demos.end(), key.amount) != g.demos.end() && key.rep >= 0 &&
                          key.rep < g.reps;
     if (!in_grid) throw UsageError("--only " + id + " is not a run of this grid");
     only_.push_back(key);
@@ -77,7 +77,7 @@ RunGrid::RunGrid(const tasks::Task& task, ReproduceOptions o) : task_(task), opt
 std::vector<RunKey> RunGrid::runs() const {
   auto wanted = [&](const RunKey& k) {
     return only_.empty() || std::any_of(only_.begin(), only_.end(), [&](const RunKey& x) {
-             return x.algorithm == k.algorithm && x.demos == k.demos && x.rep == k.rep;
+             return x.algorithm == k.algorithm && x.amount == k.amount && x.rep == k.rep;
            });
   };
   std::vector<RunKey> out;

@@ -62,7 +62,7 @@ class Progress {
 
  private:
   double estimate(const RunKey& key) const {
-    return grid_.task().estimated_run_seconds(key.algorithm, key.demos);
+    return grid_.task().estimated_run_seconds(key.algorithm, key.amount);
   }
 
   const RunGrid& grid_;

@@ -17,7 +17,8 @@ namespace stablebc::experiments {
 
 using nlohmann::json;
 
-std::string RunKey::id() const { return fmt::format("{}/demos{}_rep{}", algorithm, demos, rep); }
+std::string RunKey::name() const { return fmt::format("demos{}_rep{}", amount, rep); }
+std::string RunKey::id() const { return algorithm + "/" + name(); }
 
 void save_record(const RunRecord& r, const std::string& path) {
   json tests = json::object();
@@ -25,7 +26,7 @@ void save_record(const RunRecord& r, const std::string& path) {
     tests[std::to_string(test)] = {{"mean", m.mean}, {"sem", m.sem}, {"n", m.n}, {"scores", m.scores}};
   json j = {{"task", r.task},
             {"algorithm", r.key.algorithm},
-            {"demos", r.key.demos},
+            {"demos", r.key.amount},
             {"rep", r.key.rep},
             {"seeds", {{"data", r.data_seed}, {"train", r.train_seed}, {"eval", r.eval_seed}}},
             {"config", json::parse(r.config_json)},
@@ -59,7 +60,7 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
                               "to run this configuration again");
     r.task = j.at("task").get<std::string>();
     r.key.algorithm = j.at("algorithm").get<std::string>();
-    r.key.demos = j.at("demos").get<int64_t>();
+    r.key.amount = j.at("demos").get<int64_t>();
     r.key.rep = j.at("rep").get<int64_t>();
     r.data_seed = j.at("seeds").at("data").get<uint64_t>();
     r.train_seed = j.at("seeds").at("train").get<uint64_t>();
@@ -92,7 +93,7 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
   }
   if (r.task != task)
     throw InputError(path + ": run record of task '" + r.task + "', expected '" + task + "'");
-  if (r.key.algorithm != expected.algorithm || r.key.demos != expected.demos || r.key.rep != expected.rep)
+  if (r.key.algorithm != expected.algorithm || r.key.amount != expected.amount || r.key.rep != expected.rep)
     throw InputError(path + ": run record is for " + r.key.id() + ", expected " + expected.id());
   if (r.tests.empty()) throw InputError(path + ": corrupt run record (no test results)");
   return r;
@@ -120,7 +121,7 @@ std::vector<RunRecord> load_records(const std::string& folder, const std::string
     }
   }
   std::sort(records.begin(), records.end(), [](const RunRecord& a, const RunRecord& b) {
-    return std::tie(a.key.algorithm, a.key.demos, a.key.rep) < std::tie(b.key.algorithm, b.key.demos, b.key.rep);
+    return std::tie(a.key.algorithm, a.key.amount, a.key.rep) < std::tie(b.key.algorithm, b.key.amount, b.key.rep);
   });
   return records;
 }

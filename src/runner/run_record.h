@@ -10,11 +10,16 @@
 
 namespace stablebc::experiments {
 
+/// Which run: an algorithm, a data amount and a repetition.
 struct RunKey {
   std::string algorithm;
-  int64_t demos = 0;
+  /// The data amount in the task's unit (TaskInfo::data_unit): demonstrations,
+  /// data points for the visual task, seconds for air hockey. Records and file
+  /// names keep the historical word "demos" for it.
+  int64_t amount = 0;
   int64_t rep = 0;
-  std::string id() const;  ///< e.g. "stable_bc/demos5_rep3"
+  std::string name() const;  ///< the run's file and folder name, e.g. "demos5_rep3"
+  std::string id() const;    ///< algorithm/name, e.g. "stable_bc/demos5_rep3"
 };
 
 struct TestMetrics {

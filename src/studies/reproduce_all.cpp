@@ -90,7 +90,7 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
     const auto task = tasks::make_task(g.task);
     r.on_run = [&, later](const RunRecord& record, double task_seconds_left) {
       ++done;
-      estimated_done += task->estimated_run_seconds(record.key.algorithm, record.key.demos);
+      estimated_done += task->estimated_run_seconds(record.key.algorithm, record.key.amount);
       run_seconds += record.train_seconds + record.eval_seconds;
       const double elapsed = seconds_since(start);
       const double eta = task_seconds_left + (run_seconds > 0 ? later * run_seconds / estimated_done : later) / jobs;

@@ -77,7 +77,7 @@ using Scores = std::map<std::pair<int64_t, int>, std::map<int64_t, double>>;
 Scores scores_of(const std::vector<RunRecord>& records) {
   Scores s;
   for (const auto& r : records)
-    for (const auto& [test, m] : r.tests) s[{r.key.demos, test}][r.key.rep] = m.mean;
+    for (const auto& [test, m] : r.tests) s[{r.key.amount, test}][r.key.rep] = m.mean;
   return s;
 }
 

@@ -185,7 +185,7 @@ TEST(Claims, ImprovesComparesTheSmallestAndLargestAmounts) {
   EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict,
             "holds where run (20, 40, 60, 100 not run)");
   for (auto& r : v)
-    if (r.key.algorithm == "dart" && r.key.demos == 10) r.tests[1].mean = 0.2;
+    if (r.key.algorithm == "dart" && r.key.amount == 10) r.tests[1].mean = 0.2;
   EXPECT_EQ(check_claim(claim("quadrotor-improves"), *task, by_cell(v)).verdict,
             "holds in part (2 of 3); the opposite is significant in 1 of 3");
 }

@@ -25,7 +25,7 @@ TEST(ExperimentFolder, OwnsEveryPathInsideIt) {
   EXPECT_EQ(f.data_file("subject2.csv"), "out/data/subject2.csv");
   EXPECT_EQ(f.figure("intersection_vs_demos"), "out/figures/intersection_vs_demos.png");
   EXPECT_EQ(f.file("stability.csv"), "out/stability.csv");
-  EXPECT_EQ(ExperimentFolder::demos_name(key), "demos5_rep3");
+  EXPECT_EQ(key.name(), "demos5_rep3");
 }
 
 TEST(ExperimentFolder, ClaimWritesTheMarkerAndRefusesAnotherGrid) {

@@ -176,7 +176,7 @@ TEST(AirHockeyTask, ReproducesPerPlayerAndPooledAmountsWithTheAnova) {
     EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/data/subject" + std::to_string(k) + "_report.txt")) << k;
   }
   for (const auto& r : records) {
-    EXPECT_EQ(r.train_rows, r.key.demos * 20) << r.key.id();
+    EXPECT_EQ(r.train_rows, r.key.amount * 20) << r.key.id();
     EXPECT_EQ(r.tests.size(), 3u);
   }
   experiments::write_summary(task, o.out_dir, records, "", log);
