@@ -79,9 +79,10 @@ void add_eval_command(CLI::App& app) {
   a->eval.rollouts = 0;
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")
       ->check(positive());
-  cmd->add_option("--video", a->eval.video_path, "Air hockey: record the first rollout's camera to an AVI");
+  cmd->add_option("--video", a->eval.video_path, "Air hockey: record the first rollout's camera to an AVI")
+      ->check(output_path());
   cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->check(seed_value())->capture_default_str();
-  cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts");
+  cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts")->check(output_path());
   cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();
   cmd->add_option("--action-noise", a->eval.action_noise,
                   "Quadrotor: test-time action noise, std as a fraction of (1, 0.4, 0.4) (default 0.1)")

@@ -79,7 +79,8 @@ void add_inspect_command(CLI::App& app) {
   cmd->add_option("--results", a->results,
                   "Instead: every recorded run of this results folder (a task's, or a folder of task folders) whose "
                   "policy is here, on its repetition's BC demonstrations, into <task folder>/stability.csv; "
-                  "`report` shows it");
+                  "`report` shows it")
+      ->check(output_path());
   cmd->callback([a] { run_inspect(*a); });
 }
 

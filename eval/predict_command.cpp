@@ -10,6 +10,7 @@
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/models/torchscript_export.h"
 #include "src/cli/commands.h"
+#include "src/cli/cli_support.h"
 #include "stablebc/common/error.h"
 
 namespace stablebc::cli {
@@ -51,6 +52,7 @@ void add_predict_command(CLI::App& app) {
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
   cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
   cmd->add_option("--out", a->out, "Output CSV: the rows with u replaced by the policy's action")
+      ->check(output_path())
       ->capture_default_str();
   cmd->callback([a] { run_predict(*a); });
 }

@@ -16,7 +16,7 @@ void add_report_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "report", "Write DIR/report.md and DIR/report.html: the paper's claims checked against the run records of a "
                 "results folder (every task folder of DIR, or DIR as one task's folder)");
-  cmd->add_option("--from", o->from, "Results folder, e.g. results/paper")->required();
+  cmd->add_option("--from", o->from, "Results folder, e.g. results/paper")->check(output_path())->required();
   cmd->add_option("--reference", o->reference_dir, "Folder of the paper's published curves (drawn dashed)")
       ->capture_default_str();
   cmd->callback([o] { experiments::write_report(*o, std::cout); });

@@ -164,12 +164,13 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_flag("--data-only", o.data_only, "With --only: collect and prepare those runs' data, train nothing");
   cmd->add_option("--emit-jobs", o.emit_jobs,
                   "Write the runs left as job lists into this folder (jobs.txt and data.txt for GNU parallel, "
-                  "slurm.sbatch, data.sbatch and submit.sh for Slurm) instead of running them");
+                  "slurm.sbatch, data.sbatch and submit.sh for Slurm) instead of running them")
+      ->check(output_path());
   cmd->add_option("--data-from", o.shared_data,
                   "Another results folder of this task and seed whose data files are reused (linked) instead of "
                   "collected again");
   cmd->add_option("--paper-curve", o.paper_curve, "CSV of published values to draw dashed");
-  cmd->add_option("--out", a->out, "Results folder (default: results/<task>)");
+  cmd->add_option("--out", a->out, "Results folder (default: results/<task>)")->check(output_path());
   cmd->callback([a] { run_reproduce(*a); });
 }
 

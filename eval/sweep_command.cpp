@@ -66,7 +66,7 @@ void add_sweep_command(CLI::App& app) {
                   "first point's)");
   cmd->add_option("--baseline", o.baseline, "Algorithm trained once for comparison")->capture_default_str();
   cmd->add_flag("--no-baseline", a->no_baseline, "Train no baseline");
-  cmd->add_option("--out", a->out, "Sweep folder (default: results/sweep_<task>_<key>)");
+  cmd->add_option("--out", a->out, "Sweep folder (default: results/sweep_<task>_<key>)")->check(output_path());
   cmd->callback([a] { run_sweep(*a); });
 }
 

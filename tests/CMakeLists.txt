@@ -80,5 +80,11 @@ add_test(NAME cli_settings
 add_test(NAME cli_job_lists
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_job_lists
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_job_lists.cmake)
+add_test(NAME cli_output_paths
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_output_paths
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_output_paths.cmake)
+add_test(NAME cli_one_writer
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_one_writer
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_one_writer.cmake)
 add_test(NAME cli_range_checks
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

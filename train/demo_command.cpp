@@ -60,7 +60,7 @@ void run_demo(const DemoArgs& a) {
 void add_demo_command(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
   auto* cmd = app.add_subcommand("demo", "Train BC and Stable-BC on a small built-in dataset");
-  cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder")->check(output_path())->capture_default_str();
   cmd->add_option("--demos", a->episodes, "Demonstrations")->check(positive())->capture_default_str();
   cmd->add_option("--epochs", a->epochs, "Training epochs")->check(positive())->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed")->check(seed_value())->capture_default_str();

@@ -38,7 +38,7 @@ void add_import_command(CLI::App& app) {
       ->check(non_negative())
       ->capture_default_str();
   cmd->add_option("input", a->in, "Input file")->required();
-  cmd->add_option("output", a->out, "Output CSV")->required();
+  cmd->add_option("output", a->out, "Output CSV")->check(output_path())->required();
   cmd->callback([a] {
     const auto data = datasets::load_rows_json(a->in, a->layout);
     datasets::save_csv(data, a->out);

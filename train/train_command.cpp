@@ -16,6 +16,7 @@
 #include "stablebc/algorithms/algorithm.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/common/folder_lock.h"
 #include "stablebc/tasks/task.h"
 #include "stablebc/training/train_run.h"
 
@@ -98,6 +99,8 @@ void run_train(TrainArgs a) {
     if (!task || !task->info().trains_encoder) throw UsageError("--autoencoder is for --task visual");
     config.encoder_path = a.autoencoder;
   }
+  // One writer per training folder: a second train (or a reproduction) into it is refused.
+  const FolderLock owner(a.out, "stablebc train --out " + a.out);
   const auto* algorithm = task ? &task->algorithm(alg) : nullptr;
   datasets::Dataset data;
   if (algorithm && algorithm->data == algorithms::DataSource::kOwnRounds) {
@@ -175,7 +178,7 @@ void add_train_command(CLI::App& app) {
     }
   }
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
-  cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder")->check(output_path())->capture_default_str();
   cmd->callback([a] { run_train(*a); });
 }
 

@@ -59,7 +59,27 @@ CLI::Validator seed_check() {
       "SEED");
 }
 
+// An output path: not empty, and not the root folder however it is spelled
+// ("/", "//", "/tmp/..", "../../.." from near the root).
+CLI::Validator output_check() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (value.empty()) return "expected a path to write to, got an empty one";
+        std::error_code ec;
+        const auto resolved = std::filesystem::weakly_canonical(std::filesystem::absolute(value, ec), ec);
+        if (!ec && resolved == resolved.root_path())
+          return "refusing to write into the root folder (" + value + " is " + resolved.string() + ")";
+        return std::string();
+      },
+      "PATH");
+}
+
 }  // namespace
+
+const CLI::Validator& output_path() {
+  static const CLI::Validator v = output_check();
+  return v;
+}
 
 const CLI::Validator& positive() {
   static const CLI::Validator v = number_check(false);

@@ -16,6 +16,10 @@ const CLI::Validator& non_negative();
 // A seed: decimal digits, 0 to 2^64 - 1 ("--seed: expected an integer from 0 to ...").
 const CLI::Validator& seed_value();
 
+// A path a command writes to (a folder or a file): refuses "" and the root
+// folder, so nothing is written outside the place given.
+const CLI::Validator& output_path();
+
 // "64,64" -> {64, 64}; throws InputError naming `flag` on anything else.
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag);
 
