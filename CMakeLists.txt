@@ -25,6 +25,7 @@ stablebc_add_library(core
     src/common/allocator.cpp
     src/common/atomic_file.cpp
     src/common/error.cpp
+    src/common/json_keys.cpp
     src/common/checksum.cpp
     src/common/zip_archive.cpp
     src/common/folder_lock.cpp

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/json_keys.h"
 #include "stablebc/training/train_settings.h"
 
 namespace stablebc::experiments {
@@ -27,6 +28,7 @@ namespace {
 // `text` as a JSON object; InputError naming `source` otherwise (`not_object`
 // says what was expected).
 nlohmann::json json_object(const std::string& text, const std::string& source, const char* not_object) {
+  refuse_duplicate_keys(text, source);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

@@ -208,8 +208,13 @@ SweepParameter parse_sweep_parameter(const std::string& text) {
   std::string v;
   while (std::getline(in, v, ',')) {
     if (v.empty()) throw UsageError("--param " + text + ": an empty value");
-    if (std::find(p.values.begin(), p.values.end(), v) != p.values.end())
-      throw UsageError("--param " + text + ": the value " + v + " is given twice");
+    // Equal as settings is the same point: -0 and 0, 1 and 1.0 and 1e0.
+    const auto same = std::find_if(p.values.begin(), p.values.end(), [&](const std::string& w) {
+      return as_json(w) == as_json(v);
+    });
+    if (same != p.values.end())
+      throw UsageError("--param " + text + ": the value " + v +
+                       (*same == v ? " is given twice" : " is the same setting as " + *same));
     p.values.push_back(v);
   }
   if (p.values.empty()) throw UsageError("--param " + text + ": no values");

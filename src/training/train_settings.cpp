@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "stablebc/common/error.h"
+#include "stablebc/common/json_keys.h"
 #include "stablebc/dynamics/dynamics.h"
 #include "stablebc/training/train_run.h"
 
@@ -242,6 +243,7 @@ const Field* find_field(const std::string& key) {
 }
 
 Json parse_object(const std::string& text, const std::string& source) {
+  refuse_duplicate_keys(text, source);
   Json j;
   try {
     j = Json::parse(text);

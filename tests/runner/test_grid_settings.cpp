@@ -34,6 +34,8 @@ TEST(ReproduceSettings, RoundTripAndRefuseUnknownKeys) {
   EXPECT_THROW_WITH(apply_reproduce_settings(back, R"({"demos": [5, 0]})", "e.json"), InputError,
                     "'demos'", "positive");
   EXPECT_THROW_WITH(apply_reproduce_settings(back, R"({"reps": 0})", "e.json"), InputError, "'reps'");
+  EXPECT_THROW_WITH(apply_reproduce_settings(back, R"({"reps": 2, "seed": 1, "reps": 3})", "e.json"), InputError,
+                    "e.json: key 'reps' is given twice");
 }
 
 TEST(GridSettings, RunDefiningDifferencesNameTheSettingAndBothValues) {

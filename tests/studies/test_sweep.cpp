@@ -126,6 +126,10 @@ TEST(Sweep, EachPointIsTheRunnersOwnReproduction) {
   other.parameter = parse_sweep_parameter("lambda1=0,1");
   EXPECT_THROW_WITH(sweep(task, other, log), InputError, "sweep of key", "lambda2_eig");
   EXPECT_THROW_WITH(parse_sweep_parameter("lambda2=1,1"), UsageError, "given twice");
+  // Numerically equal values are one point.
+  EXPECT_THROW_WITH(parse_sweep_parameter("lambda2=-0,0"), UsageError, "the value 0 is the same setting as -0");
+  EXPECT_THROW_WITH(parse_sweep_parameter("lambda2=1,2,1.0"), UsageError, "1.0 is the same setting as 1");
+  EXPECT_THROW_WITH(parse_sweep_parameter("lambda2=1e0,3,1"), UsageError, "1 is the same setting as 1e0");
   EXPECT_THROW_WITH(parse_sweep_parameter("lambda2"), UsageError, "KEY=V1,V2");
 }
 

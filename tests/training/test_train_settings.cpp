@@ -93,6 +93,11 @@ TEST(ConfigJson, RefusesUnknownKeysAndBadValuesByName) {
                     "bc or stable_bc");
   EXPECT_THROW_WITH(training::apply_config_json(c, "[1, 2]", "my.json"), InputError, "my.json", "object");
   EXPECT_THROW_WITH(training::apply_config_json(c, "{\"lr\": ", "my.json"), InputError, "my.json", "not JSON");
+  // A key given twice is refused, not read as its last value (a nested one too).
+  EXPECT_THROW_WITH(training::apply_config_json(c, R"({"epochs": 10, "lr": 0.1, "epochs": 20})", "my.json"),
+                    InputError, "my.json: key 'epochs' is given twice");
+  EXPECT_THROW_WITH(training::apply_config_json(c, R"({"hidden": [8], "x": {"a": 1, "a": 2}})", "my.json"),
+                    InputError, "key 'a' is given twice");
   // A subset applies over what is there and leaves the rest.
   training::TrainRunConfig d;
   d.trainer.epochs = 123;
