@@ -9,6 +9,7 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
+#include "stablebc/runner/grid_run.h"
 
 namespace stablebc::experiments {
 namespace fs = std::filesystem;
@@ -75,6 +76,17 @@ std::unique_ptr<FolderLock> ExperimentFolder::lock(const std::string& what, Fold
   return std::make_unique<FolderLock>(root_, what, mode);
 }
 
-std::vector<RunRecord> ExperimentFolder::records(const std::string& task) const { return load_records(root_, task); }
+RunRecord ExperimentFolder::record(const std::string& task, const RunKey& key, const GridSettings& grid) const {
+  auto r = load_record(record_path(key), task, key);
+  check_record_of_grid(r, record_path(key), task, grid);
+  return r;
+}
+
+std::vector<RunRecord> ExperimentFolder::records(const std::string& task) const {
+  const auto grid = read().grid;
+  auto records = load_records(root_, task);
+  for (const auto& r : records) check_record_of_grid(r, record_path(r.key), task, grid);
+  return records;
+}
 
 }  // namespace stablebc::experiments

@@ -66,7 +66,11 @@ class ExperimentFolder {
   void claim(const std::string& task, const GridSettings& grid) const;
   /// Takes the folder's lock (common/folder_lock.h) for `what`.
   std::unique_ptr<FolderLock> lock(const std::string& what, FolderLock::Mode mode) const;
-  /// Every run record in the folder, each checked to be of `task`.
+  /// The record of `key` in this folder of `task` whose grid is `grid`,
+  /// checked to be that grid's run (check_record_of_grid, grid_run.h).
+  RunRecord record(const std::string& task, const RunKey& key, const GridSettings& grid) const;
+  /// Every run record in the folder, each checked to be of `task` and of the
+  /// grid its marker keeps.
   std::vector<RunRecord> records(const std::string& task) const;
 
  private:

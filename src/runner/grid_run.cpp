@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "stablebc/common/duration.h"
+#include "stablebc/common/error.h"
 #include "stablebc/common/seed.h"
 #include "stablebc/common/shell_quote.h"
 #include "stablebc/runner/blas_kernels.h"
@@ -25,6 +27,31 @@ std::string comma_list(const std::vector<T>& v) {
   std::string out;
   for (const auto& x : v) out += fmt::format("{}{}", out.empty() ? "" : ",", x);
   return out;
+}
+
+// A command's flags with their values ("--epochs 30"), but for the grid's
+// extent, which a folder's grid may grow without changing its runs.
+std::vector<std::string> run_defining_flags(const std::string& command) {
+  std::istringstream in(command);
+  std::vector<std::string> tokens;
+  for (std::string t; in >> t;) tokens.push_back(t);
+  std::vector<std::string> flags;
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    if (tokens[i].rfind("--", 0) != 0) continue;
+    std::string flag = tokens[i];
+    if (i + 1 < tokens.size() && tokens[i + 1].rfind("--", 0) != 0) flag += " " + tokens[++i];
+    if (flag.rfind("--demos ", 0) != 0 && flag.rfind("--reps ", 0) != 0 && flag.rfind("--algs ", 0) != 0)
+      flags.push_back(flag);
+  }
+  return flags;
+}
+
+// The flags of `a` that `b` lacks, as one string ("--epochs 100 --rollouts 3").
+std::string missing_from(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  std::string out;
+  for (const auto& f : a)
+    if (std::find(b.begin(), b.end(), f) == b.end()) out += (out.empty() ? "" : " ") + f;
+  return out.empty() ? "nothing else" : out;
 }
 
 }  // namespace
@@ -119,7 +146,7 @@ RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store) 
   return r;
 }
 
-std::string run_command(const std::string& task, const ReproduceOptions& o, const RunKey& key) {
+std::string run_command(const std::string& task, const GridSettings& o, const RunKey& key) {
   std::string c = fmt::format("stablebc reproduce --task {} --demos {} --reps {} --algs {} --seed {} --epochs {} "
                               "--rollouts {}",
                               task, comma_list(o.demos), o.reps, comma_list(o.algorithms), o.seed, o.epochs,
@@ -129,6 +156,23 @@ std::string run_command(const std::string& task, const ReproduceOptions& o, cons
     c += " --set " + shell_quote(k + "=" + (v.is_string() ? v.get<std::string>() : v.dump()));
   if (o.subject_draw != ReproduceOptions{}.subject_draw) c += " --subject-draw " + tasks::to_string(o.subject_draw);
   return c + " --only " + key.id() + " --out .";
+}
+
+void check_record_of_grid(const RunRecord& r, const std::string& path, const std::string& task,
+                          const GridSettings& grid) {
+  const auto have = run_defining_flags(r.command), want = run_defining_flags(run_command(task, grid, r.key));
+  if (r.command.empty())
+    throw InputError(path + ": run record names no command, so nothing shows it is a run of this folder's "
+                            "grid; delete it to run it here");
+  if (have != want)
+    throw InputError(fmt::format("{}: run record of another grid: made with {} where this folder's experiment.json "
+                                 "gives {}; delete it to run it here, or move it to the folder it came from",
+                                 path, missing_from(have, want), missing_from(want, have)));
+  if (r.train_seed != train_seed(grid.seed, r.key.rep) || r.eval_seed != eval_seed(grid.seed, r.key.rep))
+    throw InputError(fmt::format("{}: run record's seeds (train {}, eval {}) are not those of this folder's seed {} "
+                                 "(train {}, eval {}); delete it to run it here",
+                                 path, r.train_seed, r.eval_seed, grid.seed, train_seed(grid.seed, r.key.rep),
+                                 eval_seed(grid.seed, r.key.rep)));
 }
 
 }  // namespace stablebc::experiments

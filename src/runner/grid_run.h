@@ -36,7 +36,14 @@ RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store);
 /// The command that runs exactly `key` of the grid `options` describes, from
 /// inside its results folder (with --out set to "."): every run-defining
 /// setting spelled out, so that it needs no file but the binary.
-std::string run_command(const std::string& task, const ReproduceOptions& options, const RunKey& key);
+std::string run_command(const std::string& task, const GridSettings& options, const RunKey& key);
+
+/// InputError naming `path` unless `record` is a run of the grid `grid`
+/// describes: made by the command run_command gives its key (but for the
+/// grid's extent, --demos, --reps and --algs, which may grow) and with the
+/// seeds that grid derives. The message names the settings that differ.
+void check_record_of_grid(const RunRecord& record, const std::string& path, const std::string& task,
+                          const GridSettings& grid);
 
 /// A run's training configuration as its record keeps it: paths inside the
 /// results folder (the visual task's encoder) relative to it, so that a record

@@ -32,7 +32,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   std::vector<RunRecord> records;
   std::vector<RunKey> todo;
   for (const auto& key : grid.runs()) {
-    if (std::filesystem::exists(folder.record_path(key))) records.push_back(load_record(folder.record_path(key), task.name(), key));
+    if (std::filesystem::exists(folder.record_path(key))) records.push_back(folder.record(task.name(), key, o));
     else todo.push_back(key);
   }
   schedule_runs(task, todo);

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -46,7 +48,7 @@ void save_record(const RunRecord& r, const std::string& path) {
 
 RunRecord load_record(const std::string& path, const std::string& task, const RunKey& expected) {
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open run record");
+  if (!in) throw InputError(path + ": cannot open run record (" + std::strerror(errno) + ")");
   RunRecord r;
   try {
     json j = json::parse(in);
@@ -80,6 +82,15 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
       t.sem = m.at("sem").get<double>();
       t.n = m.at("n").get<int64_t>();
       t.scores = m.at("scores").get<std::vector<double>>();
+      // A test is numbered from 1, written without sign or leading zero.
+      if (test.empty() || test.size() > 6 || test[0] < '1' || test[0] > '9' ||
+          test.find_first_not_of("0123456789") != std::string::npos)
+        throw InputError(path + ": corrupt run record (test key '" + test + "' is not a test number from 1); "
+                                "delete it to run this configuration again");
+      if (t.n <= 0 || static_cast<size_t>(t.n) != t.scores.size())
+        throw InputError(fmt::format("{}: corrupt run record (test {} says n = {} but holds {} scores); delete it "
+                                     "to run this configuration again",
+                                     path, test, t.n, t.scores.size()));
       r.tests[std::stoi(test)] = t;
     }
   } catch (const json::exception& e) {
@@ -87,9 +98,6 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
                      "); delete it to run this configuration again");
   } catch (const InputError&) {
     throw;
-  } catch (const std::exception&) {  // std::stoi: invalid_argument, out_of_range
-    throw InputError(path + ": corrupt run record (a test key is not a number); delete it to run "
-                            "this configuration again");
   }
   if (r.task != task)
     throw InputError(path + ": run record of task '" + r.task + "', expected '" + task + "'");

@@ -11,6 +11,7 @@
 #include "stablebc/reports/cells.h"
 #include "stablebc/reports/claims.h"
 #include "stablebc/reports/paper_report.h"
+#include "stablebc/runner/grid_run.h"
 #include "stablebc/runner/run_record.h"
 #include "stablebc/reports/stability_table.h"
 #include "stablebc/stats/rm_anova.h"
@@ -39,7 +40,7 @@ RunRecord record(const std::string& task, const std::string& alg, int64_t demos,
   for (size_t t = 0; t < means.size(); ++t) {
     const auto k = rep * 7 + static_cast<int64_t>(t) * 3 + demos + 2 * static_cast<int64_t>(alg.size());
     const double wobble = 0.05 * static_cast<double>(k % 5);
-    r.tests[static_cast<int>(t) + 1] = {means[t] + wobble, 0.1, 10, {}};
+    r.tests[static_cast<int>(t) + 1] = {means[t] + wobble, 0.1, 10, std::vector<double>(10, means[t] + wobble)};
   }
   return r;
 }
@@ -197,7 +198,12 @@ void write_folder(const std::string& dir, const std::string& task, const std::ve
   stablebc::testing::write_file(dir + "/experiment.json",
                                 fmt::format("{{\"task\": \"{}\", \"seed\": 0, \"rollouts\": {}, \"epochs\": {}}}\n",
                                             task, tasks::make_task(task)->default_rollouts(), epochs));
-  for (const auto& r : records) {
+  GridSettings grid;  // the marker's, as reproduce would read it
+  apply_reproduce_settings(grid, read_text_file(dir + "/experiment.json"), "experiment.json");
+  for (auto r : records) {  // each made by the command and seeds of that grid
+    r.command = run_command(task, grid, r.key);
+    r.train_seed = train_seed(grid.seed, r.key.rep);
+    r.eval_seed = eval_seed(grid.seed, r.key.rep);
     fs::create_directories(dir + "/runs/" + r.key.algorithm);
     save_record(r, dir + "/runs/" + r.key.id() + ".json");
   }

@@ -12,6 +12,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/runner/blas_kernels.h"
+#include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/grid_run.h"
 #include "stablebc/runner/reproduce.h"
 #include "stablebc/reports/summary_report.h"
@@ -229,6 +230,62 @@ TEST(RunRecord, AnEditedOrDamagedRecordIsRefused) {
   std::ofstream(dir.file("r.json")) << text;
   EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"bc", 5, 0}), InputError,
                     "r.json", "fails its content hash");
+}
+
+TEST(RunRecord, ATestMustBeNumberedFromOneAndHoldItsNScores) {
+  TempDir dir;
+  RunRecord r;
+  r.task = "intersection";
+  r.key = {"bc", 5, 0};
+  r.config_json = "{}";
+  r.tests[-7] = {-12.5, 0.25, 2, {-12.25, -12.75}};  // hashed as written: only the checks below refuse it
+  save_record(r, dir.file("neg.json"));
+  EXPECT_THROW_WITH(load_record(dir.file("neg.json"), "intersection", {"bc", 5, 0}), InputError, "neg.json",
+                    "test key '-7' is not a test number from 1");
+  r.tests.clear();
+  r.tests[1] = {-12.5, 0.25, 3, {-12.25, -12.75}};
+  save_record(r, dir.file("n.json"));
+  EXPECT_THROW_WITH(load_record(dir.file("n.json"), "intersection", {"bc", 5, 0}), InputError, "n.json",
+                    "test 1 says n = 3 but holds 2 scores");
+  EXPECT_THROW_WITH(load_record(dir.file("none.json"), "intersection", {"bc", 5, 0}), InputError, "none.json",
+                    "cannot open run record (No such file or directory)");
+}
+
+TEST(Reproduce, ARecordOfAnotherGridIsNotCountedAsFinished) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  std::ostringstream log;
+  auto a = tiny(dir.file("a"));
+  a.reps = 1;
+  a.algorithms = {"bc"};
+  reproduce(task, a, log);
+  auto b = a;
+  b.out_dir = dir.file("b");
+  b.epochs = 2;
+  b.rollouts = 2;
+  reproduce(task, b, log);
+  // a's record copied over b's: same name, another grid's run.
+  fs::copy_file(dir.file("a/runs/bc/demos2_rep0.json"), dir.file("b/runs/bc/demos2_rep0.json"),
+                fs::copy_options::overwrite_existing);
+  EXPECT_THROW_WITH(reproduce(task, b, log), InputError, "b/runs/bc/demos2_rep0.json",
+                    "run record of another grid: made with --epochs 3 --rollouts 3 where this folder's "
+                    "experiment.json gives --epochs 2 --rollouts 2");
+  EXPECT_THROW_WITH(ExperimentFolder(b.out_dir).records("intersection"), InputError, "another grid");
+  // Another seed changes the command too; a record whose seeds were edited (and rehashed) is refused by them.
+  auto r = load_record(dir.file("a/runs/bc/demos2_rep0.json"), "intersection", {"bc", 2, 0});
+  r.train_seed += 1;
+  save_record(r, dir.file("a/runs/bc/demos2_rep0.json"));
+  EXPECT_THROW_WITH(ExperimentFolder(a.out_dir).records("intersection"), InputError, "seeds (train",
+                    "are not those of this folder's seed 0");
+  // A grown grid (more amounts, repetitions, algorithms) keeps its records.
+  auto grown = b;
+  fs::remove(dir.file("b/runs/bc/demos2_rep0.json"));
+  reproduce(task, b, log);
+  grown.demos = {2, 3};
+  grown.reps = 2;
+  std::ostringstream again;
+  EXPECT_NO_THROW(reproduce(task, grown, again));
+  EXPECT_NE(again.str().find("1 already finished"), std::string::npos) << again.str();
 }
 
 TEST(Reproduce, ASecondRunOnTheSameFolderIsRefusedWhileTheFirstHoldsIt) {
