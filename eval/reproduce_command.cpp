@@ -86,6 +86,7 @@ void run_reproduce(ReproduceArgs a) {
   o.only = a.options.only;
   o.data_only = a.options.data_only;
   o.emit_jobs = a.options.emit_jobs;
+  o.max_array_size = a.options.max_array_size;
   std::error_code no_proc;  // the job lists call this very binary
   const auto self = std::filesystem::read_symlink("/proc/self/exe", no_proc);
   if (!no_proc) o.executable = self.string();
@@ -166,6 +167,10 @@ void add_reproduce_command(CLI::App& app) {
                   "Write the runs left as job lists into this folder (jobs.txt and data.txt for GNU parallel, "
                   "slurm.sbatch, data.sbatch and submit.sh for Slurm) instead of running them")
       ->check(output_path());
+  cmd->add_option("--max-array-size", o.max_array_size,
+                  "With --emit-jobs: the cluster's Slurm MaxArraySize; larger job lists become several arrays")
+      ->check(CLI::Range(int64_t{2}, int64_t{100000000}))
+      ->capture_default_str();
   cmd->add_option("--data-from", o.shared_data,
                   "Another results folder of this task and seed whose data files are reused (linked) instead of "
                   "collected again");

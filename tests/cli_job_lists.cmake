@@ -45,6 +45,37 @@ if(EXISTS ${WORK}/jobs/runs)
   message(FATAL_ERROR "--emit-jobs ran something")
 endif()
 
+# A cluster's MaxArraySize: with 4, arrays of at most 3 tasks (Slurm refuses an
+# index >= MaxArraySize), each with its offset into the list, the runs after
+# every data array. Each line of a list is one array task's, exactly once.
+run(${STABLEBC} ${grid} --out ${WORK}/jobs --emit-jobs ${WORK}/small_arrays --max-array-size 4)
+file(READ ${WORK}/small_arrays/submit.sh submit)
+string(REGEX MATCHALL "--array=1-[0-9]+ --export=ALL,STABLEBC_JOB_OFFSET=[0-9]+ [^\n]*/[a-z]+\\.sbatch" arrays
+       "${submit}")
+string(REGEX REPLACE "--export=ALL,STABLEBC_JOB_OFFSET=|'?${WORK}/small_arrays'?/" "" arrays "${arrays}")
+if(NOT arrays STREQUAL "--array=1-3 0 data.sbatch;--array=1-1 3 data.sbatch;--array=1-3 0 slurm.sbatch;--array=1-3 3 slurm.sbatch;--array=1-2 6 slurm.sbatch")
+  message(FATAL_ERROR "expected data arrays of 3+1 and run arrays of 3+3+2, got ${arrays}:\n${submit}")
+endif()
+if(NOT submit MATCHES "--dependency=afterok\\$\\{data\\}")
+  message(FATAL_ERROR "the runs do not wait for every data array:\n${submit}")
+endif()
+set(covered "")
+foreach(chunk "1;3;0" "2;3;3" "3;2;6")
+  list(GET chunk 1 size)
+  list(GET chunk 2 offset)
+  foreach(i RANGE 1 ${size})
+    execute_process(COMMAND ${CMAKE_COMMAND} -E env SLURM_ARRAY_TASK_ID=${i} STABLEBC_JOB_OFFSET=${offset}
+                            sh -c "eval \"$(grep '^line=' slurm.sbatch)\"; printf '%s' \"$line\""
+                    WORKING_DIRECTORY ${WORK}/small_arrays OUTPUT_VARIABLE line)
+    list(APPEND covered "${line}")
+  endforeach()
+endforeach()
+file(STRINGS ${WORK}/small_arrays/jobs.txt small_jobs)
+if(NOT covered STREQUAL small_jobs)
+  message(FATAL_ERROR "the arrays' tasks do not run each line once:\n${covered}\n---\n${small_jobs}")
+endif()
+expect_failure("--max-array-size" ${grid} --out ${WORK}/jobs --emit-jobs ${WORK}/x --max-array-size 1)
+
 # The lists run as GNU parallel would run them: each line its own process.
 foreach(line IN LISTS data jobs)
   run(sh -c "${line}")

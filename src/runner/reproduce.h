@@ -35,6 +35,9 @@ struct ReproduceOptions : GridSettings {
   /// Instead of running: write the job lists of the runs left to do into
   /// this folder (jobs.txt, data.txt, slurm.sbatch, data.sbatch, submit.sh).
   std::string emit_jobs;
+  /// The job lists' Slurm arrays hold at most max_array_size - 1 tasks each
+  /// (Slurm's MaxArraySize, 1001 by default): more runs become several arrays.
+  int64_t max_array_size = 1001;
   std::string executable = "stablebc";  ///< the binary the job lists call
   /// Called after each finished run with the grid's estimated wall seconds
   /// left, serialised with the progress lines (may be empty).
