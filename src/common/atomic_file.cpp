@@ -1,7 +1,12 @@
 #include "stablebc/common/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <array>
+#include <atomic>
+#include <regex>
 
 #include <cerrno>
 #include <cstring>
@@ -16,6 +21,69 @@
 namespace stablebc {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The temporaries alive now, readable from a signal handler: fixed slots, each
+// claimed by an atomic flag after its path is in place.
+struct Slot {
+  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 registered
+  char path[4096];
+};
+std::array<Slot, 128> g_slots;
+
+extern "C" void remove_temporaries_and_die(int sig) {
+  for (auto& slot : g_slots)
+    if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);  // async-signal-safe
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  ::sigaction(sig, &dfl, nullptr);
+  ::raise(sig);
+}
+
+}  // namespace
+
+TemporaryFile::TemporaryFile(const std::string& path) {
+  if (path.size() >= sizeof(Slot::path)) return;
+  for (size_t i = 0; i < g_slots.size(); ++i) {
+    int free = 0;
+    if (!g_slots[i].state.compare_exchange_strong(free, 1, std::memory_order_acq_rel)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].state.store(2, std::memory_order_release);
+    slot_ = static_cast<int>(i);
+    return;
+  }
+}
+
+TemporaryFile::~TemporaryFile() {
+  if (slot_ >= 0) g_slots[static_cast<size_t>(slot_)].state.store(0, std::memory_order_release);
+}
+
+void remove_temporaries_on_signal() {
+  struct sigaction sa {};
+  sa.sa_handler = remove_temporaries_and_die;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGTERM, SIGINT}) ::sigaction(sig, &sa, nullptr);
+}
+
+size_t sweep_temporaries(const std::string& dir, bool recursive) {
+  static const std::regex leftover(R"(.+\.tmp[0-9]+(\.gp|\.log|\.gp\.tmp[0-9]+)?)");
+  std::error_code ec;
+  size_t removed = 0;
+  auto consider = [&](const fs::directory_entry& e) {
+    std::error_code e2;
+    if (e.is_regular_file(e2) && std::regex_match(e.path().filename().string(), leftover) && fs::remove(e.path(), e2))
+      ++removed;
+  };
+  if (recursive) {
+    for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
+         !ec && it != end; it.increment(ec))
+      consider(*it);
+  } else {
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
+  }
+  return removed;
+}
+
 void write_atomically(const std::string& path,
                       const std::function<void(const std::string& tmp_path)>& write) {
   const fs::path target(path);
@@ -26,6 +94,7 @@ void write_atomically(const std::string& path,
   // A per-call suffix keeps two writers of the same target from sharing a temp.
   std::random_device rd;
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000u);
+  const TemporaryFile registered(tmp);
   try {
     write(tmp);
   } catch (...) {

@@ -1,9 +1,16 @@
 #include "stablebc/plot/gnuplot.h"
 
+#include <sys/statvfs.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "stablebc/common/atomic_file.h"
@@ -22,23 +29,65 @@ std::string quoted(const std::string& text) {
   return out + "'";
 }
 
+namespace {
+
+// gnuplot on the PATH, looked for without a shell (a shell may fail to start
+// for reasons of its own, such as no free file descriptors).
+bool gnuplot_on_path() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && ::access((dir + "/gnuplot").c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+// What std::system's status says, in words.
+std::string describe_status(int status, int error) {
+  if (status == -1) return std::string("it could not be started (") + std::strerror(error) + ")";
+  if (WIFEXITED(status)) {
+    const int code = WEXITSTATUS(status);  // the shell's: 128 + n when gnuplot died of signal n
+    return "exit code " + std::to_string(code) +
+           (code > 128 && code < 128 + 65 ? std::string(", killed by signal ") + strsignal(code - 128) : "");
+  }
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "wait status " + std::to_string(status);
+}
+
+// Empty if `path` holds a whole PNG (its signature first, its IEND chunk
+// last), else what is wrong. gnuplot exits 0 even when its writes failed.
+std::string png_problem(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "it wrote no PNG";
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  static const std::string signature("\x89PNG\r\n\x1a\n", 8), end("IEND\xae\x42\x60\x82", 8);
+  if (bytes.size() >= 20 && bytes.compare(0, 8, signature) == 0 && bytes.compare(bytes.size() - 8, 8, end) == 0)
+    return "";
+  std::string why = "it wrote a truncated PNG (" + std::to_string(bytes.size()) + " bytes, no IEND chunk)";
+  struct statvfs fs;
+  if (::statvfs(path.c_str(), &fs) == 0 && static_cast<double>(fs.f_bavail) * fs.f_frsize < 1e6)
+    why += "; its file system has " + std::to_string(fs.f_bavail * fs.f_frsize) + " bytes free (No space left on device)";
+  return why;
+}
+
+}  // namespace
+
 void render_png(const std::string& png_path, const std::string& commands, int width, int height) {
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+  if (!gnuplot_on_path())
     throw InputError(png_path + ": cannot draw the figure: gnuplot is not installed "
                                 "(scripts/setup.sh installs gnuplot-nox)");
   write_atomically(png_path, [&](const std::string& tmp_png) {
     const std::string script_path = tmp_png + ".gp";
     const std::string log_path = tmp_png + ".log";
-    {
-      std::ofstream script(script_path);
-      script << "set terminal pngcairo size " << width << "," << height
-             << " noenhanced font 'DejaVu Sans,10'\n"
-             << "set output " << quoted(tmp_png) << "\n"
-             << commands << "\nunset output\n";
-    }
-    const std::string cmd =
-        "gnuplot " + shell_quote(script_path) + " >" + shell_quote(log_path) + " 2>&1";
-    const int rc = std::system(cmd.c_str());
+    const TemporaryFile script_file(script_path), log_file(log_path);
+    std::ostringstream script;
+    script << "set terminal pngcairo size " << width << "," << height << " noenhanced font 'DejaVu Sans,10'\n"
+           << "set output " << quoted(tmp_png) << "\n"
+           << commands << "\nunset output\n";
+    // Written as every file is, so that a full disk or a read-only folder says so here.
+    write_text_atomically(script_path, script.str());
+    const std::string cmd = "gnuplot " + shell_quote(script_path) + " >" + shell_quote(log_path) + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    const int error = errno;
     std::string first_error;
     {
       std::ifstream log(log_path);
@@ -50,9 +99,11 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
     std::error_code ec;
     std::filesystem::remove(script_path, ec);
     std::filesystem::remove(log_path, ec);
-    if (rc != 0 || !std::filesystem::exists(tmp_png))
-      throw InputError(png_path + ": gnuplot failed: " +
-                       (first_error.empty() ? "exit status " + std::to_string(rc) : first_error));
+    if (status != 0)
+      throw InputError(png_path + ": gnuplot failed: " + (first_error.empty() ? "" : first_error + "; ") +
+                       describe_status(status, error));
+    if (const auto problem = png_problem(tmp_png); !problem.empty())
+      throw InputError(png_path + ": gnuplot failed: " + problem + "; the old figure is kept");
   });
 }
 

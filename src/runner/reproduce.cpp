@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <utility>
 
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/job_lists.h"
 #include "stablebc/runner/run_grid.h"
@@ -28,6 +29,8 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   const auto owner = folder.lock("stablebc reproduce --task " + task.name(),
                                  grid.partial() ? FolderLock::Mode::kShared : FolderLock::Mode::kExclusive);
   folder.claim(task.name(), o);
+  // What an interrupted reproduction left (kill -9): nobody else writes here now.
+  if (!grid.partial()) sweep_temporaries(o.out_dir, /*recursive=*/true);
   // The finished runs read back (a corrupt record stops here with its name), the rest to do.
   std::vector<RunRecord> records;
   std::vector<RunKey> todo;

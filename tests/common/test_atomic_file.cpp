@@ -3,7 +3,10 @@
 // RLIMIT_FSIZE: writes past the limit fail with EFBIG, as ENOSPC would, in
 // this process only and without root.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <torch/torch.h>
 
 #include <csignal>
@@ -74,6 +77,44 @@ TEST(AtomicFile, ADirectoryAsTargetIsNamed) {
   fs::create_directories(dir.file("out"));
   EXPECT_THROW_WITH(write_text_atomically(dir.file("out"), "x"), InputError, "out",
                     "is a directory");
+}
+
+TEST(AtomicFile, SweepRemovesTheLeftoversOfInterruptedWritesOnly) {
+  stablebc::testing::TempDir dir;
+  namespace fs = std::filesystem;
+  fs::create_directories(dir.file("runs/bc"));
+  const std::vector<std::string> leftovers = {"a.png.tmp123", "a.png.tmp123.gp", "a.png.tmp123.log",
+                                              "a.png.tmp123.gp.tmp9", "runs/bc/checkpoint.pt.tmp5"};
+  const std::vector<std::string> kept = {"notes.tmp", "a.tmpx", "tmp123", "a.png", "runs/bc/x.json"};
+  for (const auto& f : leftovers) stablebc::testing::write_file(dir.file(f), "x");
+  for (const auto& f : kept) stablebc::testing::write_file(dir.file(f), "x");
+  EXPECT_EQ(sweep_temporaries(dir.path(), /*recursive=*/false), 4u);
+  EXPECT_TRUE(fs::exists(dir.file("runs/bc/checkpoint.pt.tmp5")));  // below: only when recursive
+  EXPECT_EQ(sweep_temporaries(dir.path(), /*recursive=*/true), 1u);
+  for (const auto& f : leftovers) EXPECT_FALSE(fs::exists(dir.file(f))) << f;
+  for (const auto& f : kept) EXPECT_TRUE(fs::exists(dir.file(f))) << f;
+  EXPECT_EQ(sweep_temporaries(dir.file("missing"), true), 0u);
+}
+
+TEST(AtomicFile, ATerminatedProcessRemovesItsRegisteredTemporaries) {
+  stablebc::testing::TempDir dir;
+  const std::string tmp = dir.file("figure.png.tmp42"), done = dir.file("figure.png.tmp43");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the child: only calls that are safe after fork in a threaded process
+    remove_temporaries_on_signal();
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT, 0644), fd2 = ::open(done.c_str(), O_WRONLY | O_CREAT, 0644);
+    ::close(fd), ::close(fd2);
+    { const TemporaryFile finished(done); }  // no longer registered: a file of its owner's now
+    const TemporaryFile registered(tmp);
+    ::raise(SIGTERM);
+    ::_exit(0);  // not reached: the handler ends the process by the signal
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
+  EXPECT_FALSE(std::filesystem::exists(tmp));
+  EXPECT_TRUE(std::filesystem::exists(done));
 }
 
 }  // namespace
