@@ -4,13 +4,20 @@
 #include <CLI/CLI.hpp>
 #include <c10/util/Exception.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <iostream>
+#include <new>
+#include <string>
 
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/allocator.h"
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 
 namespace {
@@ -41,11 +48,44 @@ std::string first_line(const std::string& s) {
   std::_Exit(stablebc::cli::kExitFailure);
 }
 
+// Bytes this process maps now (VmSize), 0 if unknown.
+uint64_t mapped_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  uint64_t pages = 0;
+  return statm >> pages ? pages * static_cast<uint64_t>(::sysconf(_SC_PAGESIZE)) : 0;
+}
+
+// The address-space limit (ulimit -v) in bytes, 0 if there is none.
+uint64_t address_space_limit() {
+  rlimit rl{};
+  if (::getrlimit(RLIMIT_AS, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY) return 0;
+  return rl.rlim_cur;
+}
+
+// OpenBLAS maps its work buffers at its first call and, when the mapping
+// fails, spins in blas_memory_alloc instead of failing. Measured here with
+// 898 MB mapped at start: `train` on the intersection spins with 127 MB of
+// room above that (ulimit -v 1,050,000 kB) and runs with 156 MB (1,080,000
+// kB); with a margin for larger networks and batches, 256 MB is required.
+constexpr uint64_t kBlasHeadroom = 256ull << 20;
+
+// An empty string, or why this process cannot run under its address-space limit.
+std::string address_space_problem() {
+  const uint64_t limit = address_space_limit(), mapped = mapped_bytes();
+  if (limit == 0 || mapped == 0 || limit >= mapped + kBlasHeadroom) return "";
+  return "the address-space limit (ulimit -v " + std::to_string(limit >> 10) + " kB) leaves " +
+         std::to_string(limit > mapped ? (limit - mapped) >> 20 : 0) + " MB above the " +
+         std::to_string(mapped >> 20) + " MB stablebc maps at start; OpenBLAS needs more for its buffers and "
+         "would spin instead of failing: raise it to at least " + std::to_string((mapped + kBlasHeadroom) >> 10) +
+         " kB";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::set_terminate(on_terminate);
   stablebc::tune_allocator();
+  stablebc::remove_temporaries_on_signal();
   CLI::App app{"stablebc: behavior cloning with the Stable-BC loss (Mehta et al., RA-L 2025)",
                "stablebc"};
   app.require_subcommand(1);
@@ -74,6 +114,12 @@ int main(int argc, char** argv) {
       return stablebc::cli::kExitUsage;
     }
   }
+  const bool asks_for_text = argc > 1 && (std::string(argv[argc - 1]) == "--help" || std::string(argv[1]) == "--help" ||
+                                          std::string(argv[argc - 1]) == "-h" || std::string(argv[1]) == "--version");
+  if (const auto problem = address_space_problem(); !problem.empty() && !asks_for_text) {
+    std::cerr << "stablebc: error: " << problem << "\n";
+    return stablebc::cli::kExitFailure;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -93,6 +139,13 @@ int main(int argc, char** argv) {
     return stablebc::cli::kExitFailure;
   } catch (const c10::Error& e) {
     std::cerr << "stablebc: error: " << first_line(e.what_without_backtrace()) << "\n";
+    return stablebc::cli::kExitFailure;
+  } catch (const std::bad_alloc&) {
+    const uint64_t limit = address_space_limit();
+    std::cerr << "stablebc: error: out of memory: an allocation failed with " << (mapped_bytes() >> 20)
+              << " MB mapped" << (limit ? " under ulimit -v " + std::to_string(limit >> 10) + " kB" : std::string())
+              << " and " << ((static_cast<uint64_t>(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGESIZE)) >> 20)
+              << " MB in the machine; the data, batch or network is too large for it\n";
     return stablebc::cli::kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "stablebc: error: " << first_line(e.what()) << "\n";

@@ -1,5 +1,7 @@
 #include "stablebc/training/train_settings.h"
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -108,6 +110,21 @@ struct Field {
   const char* switch_value = "";
 };
 
+// A network's hidden layers must fit the machine: its weights, their
+// gradients and Adam's two moments (float32), refused before anything is
+// allocated. A network this large is a typo, not a policy.
+void check_network_fits(const std::vector<int64_t>& w) {
+  double weights = 0;
+  for (size_t i = 0; i < w.size(); ++i)
+    weights += static_cast<double>(w[i]) * (1.0 + (i + 1 < w.size() ? static_cast<double>(w[i + 1]) : 0.0));
+  const double need = 16.0 * weights;
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0 && need > memory / 2)
+    throw BadValue{"", fmt::format("is {} hidden layers whose weights alone, with their gradients and Adam's state, "
+                                   "would take {:.1f} GB, more than half of this machine's {:.1f} GB",
+                                   w.size(), need / 1e9, memory / 1e9)};
+}
+
 std::vector<int64_t> widths(const Json& v) {
   if (v.is_number_integer() && v.get<int64_t>() > 0) return {v.get<int64_t>()};  // one layer, as `--hidden 64`
   if (!v.is_array() || v.empty()) throw BadValue{"a list of positive integers"};
@@ -116,6 +133,7 @@ std::vector<int64_t> widths(const Json& v) {
     if (!w.is_number_integer() || w.get<int64_t>() < 1) throw BadValue{"a list of positive integers"};
     out.push_back(w.get<int64_t>());
   }
+  check_network_fits(out);
   return out;
 }
 
