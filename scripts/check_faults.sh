@@ -53,9 +53,31 @@ if [ "$(id -u)" -eq 0 ]; then
     verdict "no temporary is left" "$([ "$leftovers" -eq 0 ]; echo $?)" "$leftovers left"
     umount "$mnt"
   done
+  echo "== report on a read-only folder"
+  cp -r "$work/results" "$work/ro_src"
+  mkdir -p "$work/ro"
+  mount --bind "$work/ro_src" "$work/ro"
+  mount -o remount,bind,ro "$work/ro"
+  set +e
+  "$bin" report --from "$work/ro" > /dev/null 2> "$work/ro.err"
+  rc=$?
+  set -e
+  umount "$work/ro"
+  echo "  exit $rc: $(cat "$work/ro.err")"
+  verdict "exit 1 naming the reason" "$([ $rc -eq 1 ] && grep -q 'Read-only file system' "$work/ro.err"; echo $?)" \
+    "exit $rc"
 else
-  echo "== report on a full disk: skipped (mounting a tmpfs needs root)"
+  echo "== report on a full disk and a read-only folder: skipped (mounting needs root)"
 fi
+
+echo "== report with few file descriptors (ulimit -n 10)"
+set +e
+sh -c "ulimit -n 10; exec '$bin' report --from '$work/results'" > /dev/null 2> "$work/fds.err"
+rc=$?
+set -e
+echo "  exit $rc: $(cat "$work/fds.err")"
+verdict "it reports, or names the reason" "$([ $rc -eq 0 ] || grep -q 'Too many open files' "$work/fds.err"; echo $?)" \
+  "exit $rc"
 
 echo "== train under an address-space limit (ulimit -v 1000000): an error, not a spin"
 "$bin" collect --task intersection --demos 5 --out "$work/d5.csv" > /dev/null

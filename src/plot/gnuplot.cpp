@@ -1,5 +1,7 @@
 #include "stablebc/plot/gnuplot.h"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,7 +17,6 @@
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
-#include "stablebc/common/shell_quote.h"
 
 namespace stablebc::plot {
 
@@ -41,9 +42,8 @@ bool gnuplot_on_path() {
   return false;
 }
 
-// What std::system's status says, in words.
-std::string describe_status(int status, int error) {
-  if (status == -1) return std::string("it could not be started (") + std::strerror(error) + ")";
+// What a wait status says, in words.
+std::string describe_status(int status) {
   if (WIFEXITED(status)) {
     const int code = WEXITSTATUS(status);  // the shell's: 128 + n when gnuplot died of signal n
     return "exit code " + std::to_string(code) +
@@ -69,6 +69,30 @@ std::string png_problem(const std::string& path) {
   return why;
 }
 
+// Runs gnuplot on `script` with its output in `log`, without a shell (whose
+// own failures, such as no free file descriptor, would hide the reason), and
+// returns its wait status. InputError naming `png` if it cannot be started.
+int run_gnuplot(const std::string& png, const std::string& script, const std::string& log) {
+  const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log_fd < 0) throw InputError(png + ": cannot run gnuplot: " + log + ": " + std::strerror(errno));
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_adddup2(&files, log_fd, STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&files, log_fd, STDERR_FILENO);
+  std::string name = "gnuplot", path = script;
+  char* argv[] = {name.data(), path.data(), nullptr};
+  pid_t pid = 0;
+  const int err = ::posix_spawnp(&pid, "gnuplot", &files, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&files);
+  ::close(log_fd);
+  if (err != 0) throw InputError(png + ": cannot run gnuplot (" + std::strerror(err) + ")");
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw InputError(png + ": cannot wait for gnuplot (" + std::strerror(errno) + ")");
+  }
+  return status;
+}
+
 }  // namespace
 
 void render_png(const std::string& png_path, const std::string& commands, int width, int height) {
@@ -85,9 +109,7 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
            << commands << "\nunset output\n";
     // Written as every file is, so that a full disk or a read-only folder says so here.
     write_text_atomically(script_path, script.str());
-    const std::string cmd = "gnuplot " + shell_quote(script_path) + " >" + shell_quote(log_path) + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    const int error = errno;
+    const int status = run_gnuplot(png_path, script_path, log_path);
     std::string first_error;
     {
       std::ifstream log(log_path);
@@ -101,7 +123,7 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
     std::filesystem::remove(log_path, ec);
     if (status != 0)
       throw InputError(png_path + ": gnuplot failed: " + (first_error.empty() ? "" : first_error + "; ") +
-                       describe_status(status, error));
+                       describe_status(status));
     if (const auto problem = png_problem(tmp_png); !problem.empty())
       throw InputError(png_path + ": gnuplot failed: " + problem + "; the old figure is kept");
   });
