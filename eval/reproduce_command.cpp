@@ -79,7 +79,7 @@ void run_reproduce(ReproduceArgs a) {
   if (use("--rollouts")) o.rollouts = a.options.rollouts;
   if (use("--epochs")) o.epochs = a.options.epochs;
   if (use("--seed")) o.seed = a.options.seed;
-  if (!a.set.empty()) o.training = training::settings_from_assignments(a.set, o.training);
+  if (!a.set.empty()) o.training = set_assignments(a.set, o.training);
   if (use("--subject-draw")) o.subject_draw = tasks::parse_draw(a.subject_draw);
   o.jobs = a.options.jobs;
   o.shared_data = a.options.shared_data;

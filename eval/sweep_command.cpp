@@ -30,7 +30,7 @@ void run_sweep(SweepArgs a) {
   if (a.demos.empty()) o.base.demos = {task->default_demos().front()};
   else
     for (auto d : parse_int_list(a.demos, "--demos")) o.base.demos.push_back(d);
-  if (!a.set.empty()) o.base.training = training::settings_from_assignments(a.set);
+  if (!a.set.empty()) o.base.training = set_assignments(a.set);
   o.base.subject_draw = tasks::parse_draw(a.subject_draw);
   if (a.no_baseline) o.baseline.clear();
   o.base.out_dir = a.out.empty() ? "results/sweep_" + task->name() + "_" + o.parameter.key : a.out;

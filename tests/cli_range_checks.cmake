@@ -22,6 +22,12 @@ expect_usage_error(18446744073709551616 train --data x.csv --seed 18446744073709
 expect_usage_error(99999999999999999999 reproduce --reps 99999999999999999999)
 expect_usage_error(2000000 reproduce --reps 2000000)
 expect_usage_error(1e400 train --data x.csv --lr 1e400)
+# Settings typed on the command line (--set, --param) are arguments too.
+expect_usage_error("--param bogus=1: unknown key 'bogus'" sweep --task intersection --param bogus=1)
+expect_usage_error("key 'lambda2_eig' must be a finite number" sweep --task intersection --param lambda2=nan)
+expect_usage_error("--set: key 'lambda2_eig' must be a finite number" reproduce --task intersection --set lambda2=nan)
+expect_usage_error("--set: unknown key 'bogus'" reproduce --task intersection --set bogus=1)
+expect_usage_error("--set: unknown key 'bogus'" sweep --task intersection --param lambda2=1 --set bogus=1)
 # inspect: one policy on a dataset, or a whole results folder, not both.
 expect_usage_error("needs --policy and --data" inspect --policy p.pt)
 expect_usage_error("--results takes no --policy" inspect --results . --policy p.pt)

@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include "stablebc/common/error.h"
+#include "stablebc/training/train_run.h"
+#include "stablebc/training/train_settings.h"
 
 namespace stablebc::cli {
 
@@ -94,6 +96,17 @@ const CLI::Validator& non_negative() {
 const CLI::Validator& seed_value() {
   static const CLI::Validator v = seed_check();
   return v;
+}
+
+std::string set_assignments(const std::vector<std::string>& assignments, const std::string& base) {
+  const std::string given = training::settings_from_assignments(assignments);
+  training::TrainRunConfig scratch;  // the values alone, checked as config.json's would be
+  try {
+    training::apply_config_json(scratch, given, "--set");
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+  return training::settings_from_assignments(assignments, base);
 }
 
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag) {

@@ -20,6 +20,10 @@ const CLI::Validator& seed_value();
 // folder, so nothing is written outside the place given.
 const CLI::Validator& output_path();
 
+// `--set KEY=VALUE ...` over the settings object `base`, each value checked
+// by the settings' schema: a bad key or value is a UsageError naming --set.
+std::string set_assignments(const std::vector<std::string>& assignments, const std::string& base = "{}");
+
 // "64,64" -> {64, 64}; throws InputError naming `flag` on anything else.
 std::vector<int64_t> parse_int_list(const std::string& text, const std::string& flag);
 

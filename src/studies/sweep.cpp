@@ -232,7 +232,11 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
   };
   for (const auto& v : o.parameter.values) {
     auto c = task.train_config(o.algorithm);
-    training::apply_config_json(c, point_training(v), fmt::format("--param {}={}", key, v));
+    try {
+      training::apply_config_json(c, point_training(v), fmt::format("--param {}={}", key, v));
+    } catch (const InputError& e) {  // a value typed on the command line: a usage error
+      throw UsageError(e.what());
+    }
   }
   const auto fallback = default_value(task, o);
   if (fallback.is_null()) throw UsageError("sweep: '" + key + "' is not a training setting");
