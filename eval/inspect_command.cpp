@@ -75,7 +75,8 @@ void add_inspect_command(CLI::App& app) {
       ->check(CLI::IsMember({"single_integrator", "quadrotor"}));
   cmd->add_option("--dt", a->dt, "Control step of the discrete criterion (default: the policy's task's, else 1)")
       ->check(positive());
-  cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)");
+  cmd->add_option("--json", a->json, "Also write the report as JSON to this file ('-': stdout only)")
+      ->check(output_path());
   cmd->add_option("--results", a->results,
                   "Instead: every recorded run of this results folder (a task's, or a folder of task folders) whose "
                   "policy is here, on its repetition's BC demonstrations, into <task folder>/stability.csv; "

@@ -38,6 +38,8 @@ foreach(bad "" / // /tmp/.. /./)
   expect_refused("--plot: ${what}" --plot "${bad}" eval --task intersection --policy p.pt)
   expect_refused("--video: ${what}" --video "${bad}" eval --task air_hockey --policy p.pt)
   expect_refused("output: ${what}" "" "${bad}" import --format rows-json --nx 2 --nu 2 in.json)
+  expect_refused("--json: ${what}" --json "${bad}" inspect --policy p.pt --data d.csv)
+  expect_refused("--contact-sheet: ${what}" --contact-sheet "${bad}" collect --task visual --out v.csv)
 endforeach()
 # "." is the folder the command runs in: train writes there and nowhere else.
 set(RUN ${WORK}/here)

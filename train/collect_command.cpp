@@ -58,7 +58,8 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--player", a->player, "Air hockey: which player records (1-10; default 1)")
       ->check(CLI::Range(1, 10));
   cmd->add_option("--seconds", a->seconds, "Air hockey: seconds of play at 20 Hz (default 150)")->check(positive());
-  cmd->add_option("--contact-sheet", a->contact_sheet, "Visual: write a PNG of example goal images");
+  cmd->add_option("--contact-sheet", a->contact_sheet, "Visual: write a PNG of example goal images")
+      ->check(output_path());
   cmd->add_option("--seed", a->seed, "Seed")->check(seed_value())->capture_default_str();
   cmd->add_option("--out", a->out, "Output CSV")->check(output_path())->required();
   cmd->callback([a] { run_collect(*a); });

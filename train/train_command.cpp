@@ -101,7 +101,6 @@ void run_train(TrainArgs a) {
   }
   // One writer per training folder: a second train (or a reproduction) into it is refused.
   const FolderLock owner(a.out, "stablebc train --out " + a.out);
-  sweep_temporaries(a.out, /*recursive=*/false);  // an interrupted train's, this folder's own files only
   const auto* algorithm = task ? &task->algorithm(alg) : nullptr;
   datasets::Dataset data;
   if (algorithm && algorithm->data == algorithms::DataSource::kOwnRounds) {

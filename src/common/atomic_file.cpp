@@ -62,7 +62,12 @@ void remove_temporaries_on_signal() {
   struct sigaction sa {};
   sa.sa_handler = remove_temporaries_and_die;
   sigemptyset(&sa.sa_mask);
-  for (int sig : {SIGTERM, SIGINT}) ::sigaction(sig, &sa, nullptr);
+  for (int sig : {SIGTERM, SIGINT}) {
+    struct sigaction old {};
+    // A signal the parent ignores (a background job's SIGINT, `trap '' INT`) stays ignored.
+    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &sa, nullptr);
+  }
 }
 
 size_t sweep_temporaries(const std::string& dir, bool recursive) {

@@ -39,7 +39,8 @@ class TemporaryFile {
 };
 
 /// Handlers for SIGTERM and SIGINT that remove every registered temporary and
-/// then end the process as the signal would have. The command line installs them.
+/// then end the process as the signal would have; a signal the process was
+/// started ignoring stays ignored. The command line installs them.
 void remove_temporaries_on_signal();
 
 /// Removes what interrupted writes left in `dir` (and below it, if

@@ -44,11 +44,7 @@ bool gnuplot_on_path() {
 
 // What a wait status says, in words.
 std::string describe_status(int status) {
-  if (WIFEXITED(status)) {
-    const int code = WEXITSTATUS(status);  // the shell's: 128 + n when gnuplot died of signal n
-    return "exit code " + std::to_string(code) +
-           (code > 128 && code < 128 + 65 ? std::string(", killed by signal ") + strsignal(code - 128) : "");
-  }
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
   return "wait status " + std::to_string(status);
 }
@@ -103,6 +99,15 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
     const std::string script_path = tmp_png + ".gp";
     const std::string log_path = tmp_png + ".log";
     const TemporaryFile script_file(script_path), log_file(log_path);
+    struct RemoveOnExit {  // on every way out, a throw included
+      const std::string& a;
+      const std::string& b;
+      ~RemoveOnExit() {
+        std::error_code ec;
+        std::filesystem::remove(a, ec);
+        std::filesystem::remove(b, ec);
+      }
+    } remove_on_exit{script_path, log_path};
     std::ostringstream script;
     script << "set terminal pngcairo size " << width << "," << height << " noenhanced font 'DejaVu Sans,10'\n"
            << "set output " << quoted(tmp_png) << "\n"
@@ -118,9 +123,6 @@ void render_png(const std::string& png_path, const std::string& commands, int wi
         if (!line.empty() && first_error.empty() && line.find_first_not_of(" ^") != std::string::npos)
           first_error = line;
     }
-    std::error_code ec;
-    std::filesystem::remove(script_path, ec);
-    std::filesystem::remove(log_path, ec);
     if (status != 0)
       throw InputError(png_path + ": gnuplot failed: " + (first_error.empty() ? "" : first_error + "; ") +
                        describe_status(status));

@@ -372,10 +372,6 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   out.tasks = results.size();
   fs::create_directories(o.from + "/figures");
   const bool one_task = ExperimentFolder(o.from).has_marker();
-  // An interrupted report's temporaries: report.md/html at the top, and the
-  // figures of a folder of task folders, which only the report draws.
-  sweep_temporaries(o.from, /*recursive=*/false);
-  if (!one_task) sweep_temporaries(o.from + "/figures", /*recursive=*/false);
   const auto surveys = read_surveys(results);
   std::vector<std::pair<Claim, ClaimCheck>> checks;
   const auto claims = claims_table(results, one_task, checks, out);

@@ -160,7 +160,9 @@ std::string run_command(const std::string& task, const GridSettings& o, const Ru
 
 void check_record_of_grid(const RunRecord& r, const std::string& path, const std::string& task,
                           const GridSettings& grid) {
-  const auto have = run_defining_flags(r.command), want = run_defining_flags(run_command(task, grid, r.key));
+  auto have = run_defining_flags(r.command), want = run_defining_flags(run_command(task, grid, r.key));
+  std::sort(have.begin(), have.end());  // the same flags in another order are the same run
+  std::sort(want.begin(), want.end());
   if (r.command.empty())
     throw InputError(path + ": run record names no command, so nothing shows it is a run of this folder's "
                             "grid; delete it to run it here");

@@ -114,6 +114,11 @@ struct Field {
 // gradients and Adam's two moments (float32), refused before anything is
 // allocated. A network this large is a typo, not a policy.
 void check_network_fits(const std::vector<int64_t>& w) {
+  // Each layer also costs its modules and autograd's nodes (measured: 20,000
+  // layers of width 1 took 580 MB), and no policy here has more than a few.
+  constexpr size_t kMaxLayers = 1000;
+  if (w.size() > kMaxLayers)
+    throw BadValue{"", fmt::format("is {} hidden layers; at most {} are allowed", w.size(), kMaxLayers)};
   double weights = 0;
   for (size_t i = 0; i < w.size(); ++i)
     weights += static_cast<double>(w[i]) * (1.0 + (i + 1 < w.size() ? static_cast<double>(w[i + 1]) : 0.0));

@@ -115,6 +115,18 @@ TEST(AtomicFile, ATerminatedProcessRemovesItsRegisteredTemporaries) {
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
   EXPECT_FALSE(std::filesystem::exists(tmp));
   EXPECT_TRUE(std::filesystem::exists(done));
+
+  // A process started ignoring SIGINT (a background job of a script) keeps ignoring it.
+  const pid_t ignoring = ::fork();
+  ASSERT_GE(ignoring, 0);
+  if (ignoring == 0) {
+    ::signal(SIGINT, SIG_IGN);
+    remove_temporaries_on_signal();
+    ::raise(SIGINT);
+    ::_exit(7);  // reached: the signal was ignored
+  }
+  ASSERT_EQ(::waitpid(ignoring, &status, 0), ignoring);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 7) << "status " << status;
 }
 
 }  // namespace

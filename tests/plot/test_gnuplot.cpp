@@ -69,6 +69,10 @@ TEST_F(FakeGnuplot, AFailureIsItsFirstErrorLineOrItsExitInWords) {
   install(std::string(kOutput) + "exit 0\n");
   EXPECT_THROW_WITH(render_png(png, "plot x\n", 200, 150), InputError, "gnuplot failed: it wrote no PNG");
   EXPECT_FALSE(std::filesystem::exists(png));
+  // A gnuplot that cannot be started: said so, and its script and log removed too.
+  stablebc::testing::write_file(bin_.file("gnuplot"), "#!/nonexistent/interpreter\n");
+  EXPECT_THROW_WITH(render_png(png, "plot x\n", 200, 150), InputError, "cannot run gnuplot (No such file");
+  EXPECT_TRUE(std::filesystem::is_empty(dir_.path()));
   std::filesystem::remove(bin_.file("gnuplot"));
   EXPECT_THROW_WITH(render_png(png, "plot x\n", 200, 150), InputError, "gnuplot is not installed");
 }

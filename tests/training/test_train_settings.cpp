@@ -94,8 +94,12 @@ TEST(ConfigJson, RefusesUnknownKeysAndBadValuesByName) {
   EXPECT_THROW_WITH(training::apply_config_json(c, "[1, 2]", "my.json"), InputError, "my.json", "object");
   EXPECT_THROW_WITH(training::apply_config_json(c, "{\"lr\": ", "my.json"), InputError, "my.json", "not JSON");
   // A network that cannot fit the machine is refused before anything is allocated.
-  EXPECT_THROW_WITH(training::apply_config_json(c, R"({"hidden": [100000, 100000, 100000]})", "my.json"),
+  EXPECT_THROW_WITH(training::apply_config_json(c, R"({"hidden": [10000000, 10000000, 10000000]})", "my.json"),
                     InputError, "my.json: key 'hidden' is 3 hidden layers", "more than half of this machine's");
+  std::string layers;
+  for (int i = 0; i < 1001; ++i) layers += i ? ",1" : "1";
+  EXPECT_THROW_WITH(training::apply_config_json(c, "{\"hidden\": [" + layers + "]}", "my.json"), InputError,
+                    "is 1001 hidden layers; at most 1000 are allowed");
   // A key given twice is refused, not read as its last value (a nested one too).
   EXPECT_THROW_WITH(training::apply_config_json(c, R"({"epochs": 10, "lr": 0.1, "epochs": 20})", "my.json"),
                     InputError, "my.json: key 'epochs' is given twice");
