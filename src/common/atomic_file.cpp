@@ -26,14 +26,18 @@ namespace {
 // The temporaries alive now, readable from a signal handler: fixed slots, each
 // claimed by an atomic flag after its path is in place.
 struct Slot {
-  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 registered
+  std::atomic<int> state{0};  // 0 free, 1 being filled, 2 registered, 3 being removed by the handler
   char path[4096];
 };
 std::array<Slot, 128> g_slots;
 
 extern "C" void remove_temporaries_and_die(int sig) {
-  for (auto& slot : g_slots)
-    if (slot.state.load(std::memory_order_acquire) == 2) ::unlink(slot.path);  // async-signal-safe
+  // Each registered slot is taken (2 -> 3) before its path is read, so that no
+  // thread can free and refill it meanwhile; it is never given back.
+  for (auto& slot : g_slots) {
+    int registered = 2;
+    if (slot.state.compare_exchange_strong(registered, 3, std::memory_order_acq_rel)) ::unlink(slot.path);
+  }
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
   ::sigaction(sig, &dfl, nullptr);
@@ -55,7 +59,9 @@ TemporaryFile::TemporaryFile(const std::string& path) {
 }
 
 TemporaryFile::~TemporaryFile() {
-  if (slot_ >= 0) g_slots[static_cast<size_t>(slot_)].state.store(0, std::memory_order_release);
+  if (slot_ < 0) return;
+  int registered = 2;  // not if the handler has taken it (3): the process is ending
+  g_slots[static_cast<size_t>(slot_)].state.compare_exchange_strong(registered, 0, std::memory_order_acq_rel);
 }
 
 void remove_temporaries_on_signal() {
