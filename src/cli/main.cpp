@@ -71,8 +71,10 @@ constexpr uint64_t kBlasHeadroom = 256ull << 20;
 
 // An empty string, or why this process cannot run under its address-space limit.
 std::string address_space_problem() {
-  const uint64_t limit = address_space_limit(), mapped = mapped_bytes();
-  if (limit == 0 || mapped == 0 || limit >= mapped + kBlasHeadroom) return "";
+  const uint64_t limit = address_space_limit();
+  if (limit == 0) return "";  // the usual case: no /proc read at start
+  const uint64_t mapped = mapped_bytes();
+  if (mapped == 0 || limit >= mapped + kBlasHeadroom) return "";
   return "the address-space limit (ulimit -v " + std::to_string(limit >> 10) + " kB) leaves " +
          std::to_string(limit > mapped ? (limit - mapped) >> 20 : 0) + " MB above the " +
          std::to_string(mapped >> 20) + " MB stablebc maps at start; OpenBLAS needs more for its buffers and "

@@ -76,22 +76,15 @@ void remove_temporaries_on_signal() {
   }
 }
 
-size_t sweep_temporaries(const std::string& dir, bool recursive) {
+size_t sweep_temporaries(const std::string& dir) {
   static const std::regex leftover(R"(.+\.tmp[0-9]+(\.gp|\.log|\.gp\.tmp[0-9]+)?)");
-  std::error_code ec;
+  std::error_code ec, e2;
   size_t removed = 0;
-  auto consider = [&](const fs::directory_entry& e) {
-    std::error_code e2;
-    if (e.is_regular_file(e2) && std::regex_match(e.path().filename().string(), leftover) && fs::remove(e.path(), e2))
+  for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
+       !ec && it != end; it.increment(ec))
+    if (it->is_regular_file(e2) && std::regex_match(it->path().filename().string(), leftover) &&
+        fs::remove(it->path(), e2))
       ++removed;
-  };
-  if (recursive) {
-    for (fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
-         !ec && it != end; it.increment(ec))
-      consider(*it);
-  } else {
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
-  }
   return removed;
 }
 

@@ -43,12 +43,11 @@ class TemporaryFile {
 /// started ignoring stays ignored. The command line installs them.
 void remove_temporaries_on_signal();
 
-/// Removes what interrupted writes left in `dir` (and below it, if
-/// `recursive`; kill -9 gives no chance to clean up): files named
-/// `<name>.tmp<digits>`, with the suffixes the writers add to theirs (`.gp`,
-/// `.log`). Only for a folder the caller holds alone (its exclusive lock).
-/// Returns how many files it removed.
-size_t sweep_temporaries(const std::string& dir, bool recursive);
+/// Removes what interrupted writes left in `dir` and below it (kill -9 gives
+/// no chance to clean up): files named `<name>.tmp<digits>`, with the
+/// suffixes the writers add to theirs (`.gp`, `.log`). Only for a folder the
+/// caller holds alone (its exclusive lock). Returns how many files it removed.
+size_t sweep_temporaries(const std::string& dir);
 
 /// Creates `dir` and its parents; throws InputError naming `dir` on failure.
 void ensure_directory(const std::string& dir);

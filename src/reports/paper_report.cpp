@@ -48,7 +48,7 @@ TaskResults read_task_folder(const std::string& folder) {
   r.folder = folder;
   r.settings = nlohmann::json::parse(reproduce_settings_json(marker.task, marker.grid));
   r.task = tasks::make_task(marker.task);
-  r.records = f.records(r.task->name());
+  r.records = f.records(marker);
   return r;
 }
 

@@ -82,10 +82,9 @@ RunRecord ExperimentFolder::record(const std::string& task, const RunKey& key, c
   return r;
 }
 
-std::vector<RunRecord> ExperimentFolder::records(const std::string& task) const {
-  const auto grid = read().grid;
-  auto records = load_records(root_, task);
-  for (const auto& r : records) check_record_of_grid(r, record_path(r.key), task, grid);
+std::vector<RunRecord> ExperimentFolder::records(const Marker& marker) const {
+  auto records = load_records(root_, marker.task);
+  for (const auto& r : records) check_record_of_grid(r, record_path(r.key), marker.task, marker.grid);
   return records;
 }
 

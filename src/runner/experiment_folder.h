@@ -69,9 +69,9 @@ class ExperimentFolder {
   /// The record of `key` in this folder of `task` whose grid is `grid`,
   /// checked to be that grid's run (check_record_of_grid, grid_run.h).
   RunRecord record(const std::string& task, const RunKey& key, const GridSettings& grid) const;
-  /// Every run record in the folder, each checked to be of `task` and of the
-  /// grid its marker keeps.
-  std::vector<RunRecord> records(const std::string& task) const;
+  /// Every run record in the folder, each checked to be of the task and grid
+  /// of `marker`, the folder's own (read()).
+  std::vector<RunRecord> records(const Marker& marker) const;
 
  private:
   std::string root_;

@@ -32,7 +32,7 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   // What interrupted runs left (kill -9) in runs/, which only runs write: with
   // the folder held alone, no run is writing there now. (report and inspect
   // write figures and stability.csv without the lock: those are not swept.)
-  if (!grid.partial()) sweep_temporaries(o.out_dir + "/runs", /*recursive=*/true);
+  if (!grid.partial()) sweep_temporaries(o.out_dir + "/runs");
   // The finished runs read back (a corrupt record stops here with its name), the rest to do.
   std::vector<RunRecord> records;
   std::vector<RunKey> todo;

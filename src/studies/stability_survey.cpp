@@ -51,7 +51,7 @@ SurveyResult survey_stability(const std::string& folder, std::ostream& log) {
   if (fs::exists(result.csv_path))
     for (auto& r : read_stability_csv(result.csv_path)) pending[r.key.id()] = r;
 
-  const auto records = results.records(task->name());
+  const auto records = results.records(stored);
   std::mutex log_mutex;
   DataStore store(folder, log, log_mutex);
   std::vector<StabilityRow> rows;

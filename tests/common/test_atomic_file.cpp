@@ -88,12 +88,10 @@ TEST(AtomicFile, SweepRemovesTheLeftoversOfInterruptedWritesOnly) {
   const std::vector<std::string> kept = {"notes.tmp", "a.tmpx", "tmp123", "a.png", "runs/bc/x.json"};
   for (const auto& f : leftovers) stablebc::testing::write_file(dir.file(f), "x");
   for (const auto& f : kept) stablebc::testing::write_file(dir.file(f), "x");
-  EXPECT_EQ(sweep_temporaries(dir.path(), /*recursive=*/false), 4u);
-  EXPECT_TRUE(fs::exists(dir.file("runs/bc/checkpoint.pt.tmp5")));  // below: only when recursive
-  EXPECT_EQ(sweep_temporaries(dir.path(), /*recursive=*/true), 1u);
+  EXPECT_EQ(sweep_temporaries(dir.path()), 5u);  // below the folder too
   for (const auto& f : leftovers) EXPECT_FALSE(fs::exists(dir.file(f))) << f;
   for (const auto& f : kept) EXPECT_TRUE(fs::exists(dir.file(f))) << f;
-  EXPECT_EQ(sweep_temporaries(dir.file("missing"), true), 0u);
+  EXPECT_EQ(sweep_temporaries(dir.file("missing")), 0u);
 }
 
 TEST(AtomicFile, ATerminatedProcessRemovesItsRegisteredTemporaries) {

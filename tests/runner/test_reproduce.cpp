@@ -270,12 +270,12 @@ TEST(Reproduce, ARecordOfAnotherGridIsNotCountedAsFinished) {
   EXPECT_THROW_WITH(reproduce(task, b, log), InputError, "b/runs/bc/demos2_rep0.json",
                     "run record of another grid: made with --epochs 3 --rollouts 3 where this folder's "
                     "experiment.json gives --epochs 2 --rollouts 2");
-  EXPECT_THROW_WITH(ExperimentFolder(b.out_dir).records("intersection"), InputError, "another grid");
+  EXPECT_THROW_WITH(ExperimentFolder(b.out_dir).records(ExperimentFolder(b.out_dir).read()), InputError, "another grid");
   // Another seed changes the command too; a record whose seeds were edited (and rehashed) is refused by them.
   auto r = load_record(dir.file("a/runs/bc/demos2_rep0.json"), "intersection", {"bc", 2, 0});
   r.train_seed += 1;
   save_record(r, dir.file("a/runs/bc/demos2_rep0.json"));
-  EXPECT_THROW_WITH(ExperimentFolder(a.out_dir).records("intersection"), InputError, "seeds (train",
+  EXPECT_THROW_WITH(ExperimentFolder(a.out_dir).records(ExperimentFolder(a.out_dir).read()), InputError, "seeds (train",
                     "are not those of this folder's seed 0");
   // A grown grid (more amounts, repetitions, algorithms) keeps its records.
   auto grown = b;
