@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <string>
+#include <string_view>
 #include <system_error>
 
 #include "stablebc/common/error.h"
@@ -100,6 +103,11 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
   if (entries == 0 || !adjacent || eocd + kEndOfCentralSize + read_u16(b, eocd + 20) != b.size())
     corrupt(name, "the end of central directory does not match the file");
 
+  // TorchScript's classes: those the archive's code and pickles name, and those it has code for.
+  // A class named but without its code (one entry renamed: a name is not
+  // under the CRC) made LibTorch's type parser terminate the process (found by fuzzing).
+  std::set<std::string> names, classes_named, classes_present;
+  const std::string prefix = "__torch__.___torch_mangle_", code_dir = "/code/__torch__/___torch_mangle_";
   size_t at = dir_offset;
   for (uint32_t e = 0; e < entries; ++e) {
     if (at + kCentralHeaderSize > eocd || read_u32(b, at) != kCentralHeader)
@@ -144,7 +152,18 @@ void verify_zip_bytes(const std::string& b, const std::string& name) {
     const std::string_view bytes = method == 0 ? stored : std::string_view(inflated);
     if (::crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())) != crc)
       corrupt(name, "entry '" + entry + "' fails its CRC-32 check");
+    if (!names.insert(entry).second) corrupt(name, "two entries are named '" + entry + "'");
+    const size_t in_code = entry.find(code_dir);
+    if (in_code != std::string::npos && entry.size() > 3 && entry.compare(entry.size() - 3, 3, ".py") == 0)
+      classes_present.insert(entry.substr(in_code + code_dir.size(), entry.size() - 3 - in_code - code_dir.size()));
+    for (size_t p = bytes.find(prefix); p != std::string_view::npos; p = bytes.find(prefix, p + 1)) {
+      size_t end = p + prefix.size();
+      while (end < bytes.size() && bytes[end] >= '0' && bytes[end] <= '9') ++end;
+      if (end > p + prefix.size()) classes_named.insert(std::string(bytes.substr(p + prefix.size(), end - p - prefix.size())));
+    }
   }
+  for (const auto& c : classes_named)
+    if (!classes_present.count(c)) corrupt(name, "it names TorchScript class ___torch_mangle_" + c + " but has no code for it");
 }
 
 std::string read_verified_archive(const std::string& path) {
