@@ -64,7 +64,26 @@ target_link_libraries(stablebc_core
   PRIVATE fmt::fmt ZLIB::ZLIB $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           $<BUILD_INTERFACE:Eigen3::Eigen>)
 
-# A fuzzing build (clang, scripts/fuzz.sh) needs only the core and the fuzzers.
+# stablebc::sources: the one loader of demonstration files in every layout
+# (datasets/sources/data_source.h): CSV, the reference's JSON and the HDF5
+# layouts of robomimic, D4RL and Minari, and the robomimic writer. Its own
+# library so that a consumer of the core (and the LibTorch-only deploy
+# example) needs no HDF5; Debian's serial libhdf5 through its C API.
+# (Found by name: CMake's FindHDF5 needs the C language enabled to probe.)
+find_path(HDF5_C_INCLUDE_DIR hdf5.h PATH_SUFFIXES hdf5/serial REQUIRED)
+find_library(HDF5_C_LIBRARY NAMES hdf5_serial hdf5 REQUIRED)
+stablebc_add_library(sources
+  HEADER_DIRS datasets/sources
+  SOURCES
+    datasets/sources/hdf5_file.cpp
+    datasets/sources/hdf5_layouts.cpp
+    datasets/sources/data_source.cpp)
+target_link_libraries(stablebc_sources
+  PUBLIC stablebc_core
+  PRIVATE fmt::fmt ${HDF5_C_LIBRARY} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_include_directories(stablebc_sources SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIR})
+
+# A fuzzing build (clang, scripts/fuzz.sh) needs only the core, the loaders and the fuzzers.
 option(STABLEBC_FUZZ "Build the libFuzzer harnesses of the loaders instead of the project" OFF)
 if(STABLEBC_FUZZ)
   add_subdirectory(tests/fuzz)
@@ -212,7 +231,7 @@ add_executable(stablebc
   eval/sweep_command.cpp
   eval/report_command.cpp
 )
-target_link_libraries(stablebc PRIVATE stablebc::experiments fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(stablebc PRIVATE stablebc::experiments stablebc::sources fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
 # The command line's private headers (src/cli) are included from the source root.
 target_include_directories(stablebc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Where the shipped reference data (the paper's published curves) lives in
@@ -245,8 +264,9 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
                  eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp
-                 eval/benchmarks/autoencoder_bench.cpp)
-  target_link_libraries(stablebc_bench PRIVATE stablebc::experiments OpenMP::OpenMP_CXX benchmark::benchmark)
+                 eval/benchmarks/autoencoder_bench.cpp eval/benchmarks/data_file_bench.cpp)
+  target_link_libraries(stablebc_bench PRIVATE stablebc::experiments stablebc::sources OpenMP::OpenMP_CXX
+                        benchmark::benchmark)
   stablebc_project_target(stablebc_bench)
 endif()
 

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/sources/data_source.h"
 #include "stablebc/models/torchscript_export.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
@@ -26,6 +27,7 @@ namespace stablebc::cli {
 namespace {
 
 struct InspectArgs {
+  DataFileArgs file;
   std::string policy, data, dynamics, json, results;
   double dt = 0;  // 0: the policy's task's control step (1 without a task)
 };
@@ -40,7 +42,7 @@ void run_inspect(const InspectArgs& a) {
   if (a.policy.empty() || a.data.empty()) throw UsageError("inspect: needs --policy and --data (or --results DIR)");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  const auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
+  const auto data = sources::load_data(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
   const auto dyn = dynamics::make_dynamics(a.dynamics.empty() ? info.dynamics : a.dynamics, info.nx);
   const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
   double dt = a.dt;
@@ -70,7 +72,8 @@ void add_inspect_command(CLI::App& app) {
   auto a = std::make_shared<InspectArgs>();
   auto* cmd = app.add_subcommand("inspect", "Local stability of a policy on a dataset");
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)");
-  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)");
+  cmd->add_option("--data", a->data, "Dataset file: CSV or HDF5 (u columns optional)");
+  add_data_file_options(*cmd, a->file);
   cmd->add_option("--dynamics", a->dynamics, "Robot dynamics (default: the policy's)")
       ->check(CLI::IsMember({"single_integrator", "quadrotor"}));
   cmd->add_option("--dt", a->dt, "Control step of the discrete criterion (default: the policy's task's, else 1)")

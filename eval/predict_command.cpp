@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/sources/data_source.h"
 #include "stablebc/models/torchscript_export.h"
 #include "src/cli/commands.h"
 #include "src/cli/cli_support.h"
@@ -17,6 +18,7 @@ namespace stablebc::cli {
 namespace {
 
 struct PredictArgs {
+  DataFileArgs file;
   std::string policy, data, out = "predictions.csv";
 };
 
@@ -32,7 +34,7 @@ void run_predict(const PredictArgs& a) {
       throw UsageError("--out " + a.out + " is the " + flag + " file; choose another output file");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  auto data = datasets::load_csv(a.data, datasets::states_for_policy(info.nx, info.ny));
+  auto data = sources::load_data(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
   torch::NoGradGuard no_grad;
   auto actions = policy.forward(data.state());
   const bool had_labels = data.nu() == info.nu;
@@ -50,7 +52,8 @@ void add_predict_command(CLI::App& app) {
   auto a = std::make_shared<PredictArgs>();
   auto* cmd = app.add_subcommand("predict", "The policy's action for every row of a dataset");
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)")->required();
-  cmd->add_option("--data", a->data, "Dataset CSV (u columns optional)")->required();
+  cmd->add_option("--data", a->data, "Dataset file: CSV or HDF5 (u columns optional)")->required();
+  add_data_file_options(*cmd, a->file);
   cmd->add_option("--out", a->out, "Output CSV: the rows with u replaced by the policy's action")
       ->check(output_path())
       ->capture_default_str();

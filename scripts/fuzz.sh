@@ -5,14 +5,14 @@
 # build-fuzz/artifacts/<target>/; copy them to tests/fuzz/regressions/<target>/
 # so that the normal test suite replays them (test_fuzz_regressions.cpp).
 #   sh scripts/fuzz.sh [SECONDS] [TARGET ...]
-#   targets: csv_loader rows_json_importer policy_loader checkpoint_loader
+#   targets: csv_loader rows_json_importer policy_loader checkpoint_loader hdf5_loader
 # STABLEBC_FUZZ_NO_BUILD=1 skips the build (a second instance running other
 # targets on the other core).
 set -eu
 cd "$(dirname "$0")/.."
 seconds=${1:-600}
 [ $# -gt 0 ] && shift
-targets=${*:-"csv_loader rows_json_importer policy_loader checkpoint_loader"}
+targets=${*:-"csv_loader rows_json_importer policy_loader checkpoint_loader hdf5_loader"}
 if [ -z "${STABLEBC_FUZZ_NO_BUILD:-}" ]; then
   CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Release -DSTABLEBC_FUZZ=ON
   for t in $targets; do cmake --build build-fuzz -j 2 --target "fuzz_$t"; done

@@ -35,13 +35,17 @@ export DEBIAN_FRONTEND=noninteractive
 #   libcmark-gfm-dev                  the reports' HTML page: markdown rendered by GitHub's
 #   libcmark-gfm-extensions-dev       CommonMark (cmark-gfm) with its table extension;
 #                                     libcmark-dev, the reference cmark, has no tables
+#   libhdf5-dev                       robomimic, D4RL and Minari demonstration files (HDF5, read
+#                                     and written through its C API: datasets/sources)
+#   python3-h5py                      the tests write their HDF5 fixtures with h5py, in each
+#                                     layout exactly as those projects write theirs
 #   doxygen                           the API reference of the installed headers (docs/Doxyfile;
 #                                     the api_docs test fails on any warning)
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
   libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev libcmark-gfm-dev \
-  libcmark-gfm-extensions-dev doxygen"
+  libcmark-gfm-extensions-dev libhdf5-dev python3-h5py doxygen"
 
 missing=""
 for p in $PACKAGES; do

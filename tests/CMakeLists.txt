@@ -9,7 +9,7 @@ add_executable(stablebc_tests
   ${STABLEBC_TEST_SOURCES}
   fuzz/fuzz_targets.cpp
 )
-target_link_libraries(stablebc_tests PRIVATE stablebc::experiments OpenMP::OpenMP_CXX Eigen3::Eigen
+target_link_libraries(stablebc_tests PRIVATE stablebc::experiments stablebc::sources OpenMP::OpenMP_CXX Eigen3::Eigen
                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 # tests/support/ is included from the source root.
 target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -86,5 +86,8 @@ add_test(NAME cli_output_paths
 add_test(NAME cli_one_writer
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_one_writer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_one_writer.cmake)
+add_test(NAME cli_data_files
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_data_files
+          -DPYTHON=/usr/bin/python3 -DSOURCE=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_data_files.cmake)
 add_test(NAME cli_range_checks
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

@@ -6,8 +6,10 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/sources/data_source.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
@@ -21,8 +23,28 @@ struct CollectArgs {
   int64_t demos = 10;
   int64_t player = 0, seconds = 0;  // air hockey
   uint64_t seed = 0;
-  std::string out, contact_sheet;
+  std::string out, contact_sheet, format = "csv";
 };
+
+// The demonstrations as a robomimic file: the task's observation keys, its
+// dimensions and the collection's settings as env_args.
+void save_robomimic(const tasks::Task& task, const CollectArgs& a, const datasets::Dataset& data) {
+  sources::RobomimicNames names;
+  names.x_key = task.info().x_name;
+  names.y_key = task.info().y_name;
+  names.env_name = task.name();
+  nlohmann::ordered_json kwargs = {{"task", task.name()}, {"nx", task.nx()}, {"ny", task.ny()}, {"nu", task.nu()},
+                                   {"seed", a.seed}, {"data_unit", task.data_unit()}};
+  if (task.subject_recordings()) {
+    kwargs["player"] = std::max<int64_t>(a.player, 1);
+    kwargs["seconds"] = a.seconds > 0 ? a.seconds : task.subject_recordings()->recording_amount();
+  } else {
+    kwargs["demos"] = a.demos;
+  }
+  kwargs["written_by"] = "stablebc collect " STABLEBC_VERSION;
+  names.env_kwargs_json = kwargs.dump();
+  sources::save_robomimic(data, names, a.out);
+}
 
 void run_collect(const CollectArgs& a) {
   const auto task = tasks::make_task(a.task);
@@ -37,7 +59,11 @@ void run_collect(const CollectArgs& a) {
                                                         a.seconds > 0 ? a.seconds : subjects->recording_amount(),
                                                         a.seed, &std::cout)
                              : task->collect(a.demos, a.seed, &std::cout);
-  datasets::save_csv(data, a.out);
+  if (a.format == "robomimic") {
+    save_robomimic(*task, a, data);
+  } else {
+    datasets::save_csv(data, a.out);
+  }
   if (!a.contact_sheet.empty()) {
     preview->write_preview(data, a.contact_sheet);
     std::cout << "wrote " << a.contact_sheet << "\n";
@@ -61,7 +87,12 @@ void add_collect_command(CLI::App& app) {
   cmd->add_option("--contact-sheet", a->contact_sheet, "Visual: write a PNG of example goal images")
       ->check(output_path());
   cmd->add_option("--seed", a->seed, "Seed")->check(seed_value())->capture_default_str();
-  cmd->add_option("--out", a->out, "Output CSV")->check(output_path())->required();
+  cmd->add_option("--format", a->format, "Output layout: the native CSV, or a robomimic HDF5 file")
+      ->check(CLI::IsMember({"csv", "robomimic"}))
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "Output file (CSV, or HDF5 with --format robomimic)")
+      ->check(output_path())
+      ->required();
   cmd->callback([a] { run_collect(*a); });
 }
 

@@ -1,5 +1,6 @@
 // `stablebc import`: bring data from the authors' Python reference (a JSON list
-// of rows [x..., y..., u...]) into the native CSV format.
+// of rows [x..., y..., u...]) or an HDF5 file of robomimic, D4RL or Minari into
+// the native CSV format.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -8,6 +9,8 @@
 
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/datasets/rows_json.h"
+#include "stablebc/common/error.h"
+#include "stablebc/sources/data_source.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 
@@ -15,8 +18,9 @@ namespace stablebc::cli {
 namespace {
 
 struct ImportArgs {
-  std::string format = "rows-json";
+  DataFileArgs file;
   std::string in, out;
+  int64_t demos = 0;
   datasets::RowsJsonLayout layout;
 };
 
@@ -24,26 +28,31 @@ struct ImportArgs {
 
 void add_import_command(CLI::App& app) {
   auto a = std::make_shared<ImportArgs>();
-  auto* cmd = app.add_subcommand("import", "Convert a dataset from another layout to native CSV");
-  cmd->add_option("--format", a->format, "Input layout")
-      ->check(CLI::IsMember({"rows-json"}))
-      ->capture_default_str();
-  cmd->add_option("--nx", a->layout.nx, "Robot state columns")->required()->check(positive());
-  cmd->add_option("--ny", a->layout.ny, "Environment state columns")
+  auto* cmd = app.add_subcommand(
+      "import", "Convert a dataset (the reference's rows-json, or robomimic, D4RL, Minari HDF5) to native CSV");
+  add_data_file_options(*cmd, a->file);
+  cmd->add_option("--nx", a->layout.nx, "rows-json: robot state columns")->check(positive());
+  cmd->add_option("--ny", a->layout.ny, "rows-json: environment state columns")
       ->check(non_negative())
       ->capture_default_str();
-  cmd->add_option("--nu", a->layout.nu, "Action columns")->required()->check(positive());
+  cmd->add_option("--nu", a->layout.nu, "rows-json: action columns")->check(positive());
   cmd->add_option("--steps-per-episode", a->layout.steps_per_episode,
-                  "Group consecutive rows into episodes of this length (0: one row each)")
+                  "rows-json: group consecutive rows into episodes of this length (0: one row each)")
       ->check(non_negative())
       ->capture_default_str();
+  cmd->add_option("--demos", a->demos, "Only the first N demonstrations")->check(positive());
   cmd->add_option("input", a->in, "Input file")->required();
   cmd->add_option("output", a->out, "Output CSV")->check(output_path())->required();
   cmd->callback([a] {
-    const auto data = datasets::load_rows_json(a->in, a->layout);
-    datasets::save_csv(data, a->out);
-    std::cout << fmt::format("imported {} rows ({} episodes) from {} into {}\n", data.size(),
-                             data.num_episodes(), a->in, a->out);
+    auto source = data_source(a->in, a->file, a->demos);
+    source.rows_json = a->layout;
+    if (source.format == sources::Format::kAuto && !sources::is_hdf5_file(a->in))
+      source.format = sources::Format::kRowsJson;  // what import converted before HDF5
+    if (source.format == sources::Format::kCsv) throw UsageError("import: the input is already CSV");
+    const auto loaded = sources::load_data(source);
+    datasets::save_csv(loaded.data, a->out);
+    std::cout << fmt::format("imported {} rows ({} episodes) from {} ({}) into {}\n", loaded.data.size(),
+                             loaded.data.num_episodes(), a->in, sources::to_string(loaded.format), a->out);
   });
 }
 

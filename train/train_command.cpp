@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/sources/data_source.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/algorithms/algorithm.h"
@@ -29,6 +30,7 @@ struct TrainArgs {
   std::string subject_draw = tasks::to_string(tasks::Draw::kWithReplacement);
   bool resume = false, model_based = false;
   int64_t demos = 0, seconds = 0;
+  DataFileArgs file;
   // The training settings' flags (training/train_settings.h), by config.json key.
   std::map<std::string, std::string> values;
   std::map<std::string, CLI::Option*> options;
@@ -117,12 +119,15 @@ void run_train(TrainArgs a) {
     std::cout << fmt::format("{} data: {} rows, {} episodes -> {}/{}_data.csv\n", alg, data.size(),
                              data.num_episodes(), a.out, alg);
   } else {
-    if (a.demos > 0) throw UsageError("--demos is only for algorithms that collect their own data (dart)");
-    if (a.data.empty()) throw UsageError("--data is required (a dataset CSV)");
-    data = datasets::load_csv(a.data, task ? task->csv_options() : datasets::CsvLoadOptions{});
+    if (a.data.empty()) throw UsageError("--data is required (a dataset file: CSV, rows-json or HDF5)");
+    auto loaded = sources::load_data(data_source(a.data, a.file, a.demos),
+                                     task ? task->csv_options() : datasets::CsvLoadOptions{});
+    data = std::move(loaded.data);
+    config.data_origin = loaded.origin_json;
     if (task) task->validate_data(data, a.data);
-    std::cout << fmt::format("loaded {}: {} rows, {} episodes, nx={} ny={} nu={}\n", a.data, data.size(),
-                             data.num_episodes(), data.nx(), data.ny(), data.nu());
+    std::cout << fmt::format("loaded {} ({}): {} rows, {} episodes, nx={} ny={} nu={}\n", a.data,
+                             sources::to_string(loaded.format), data.size(), data.num_episodes(), data.nx(),
+                             data.ny(), data.nu());
     if (a.seconds > 0) {  // e.g. air hockey: 15 s of a player's rows, drawn as the reference does
       const auto* subjects = task ? task->subject_recordings() : nullptr;
       if (!subjects) throw UsageError("--seconds is for --task air_hockey (its players' recordings)");
@@ -146,7 +151,9 @@ void run_train(TrainArgs a) {
 void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "Train a BC or Stable-BC policy on a dataset");
-  cmd->add_option("--data", a->data, "Dataset CSV (episode,t,x0..,y0..,u0..)");
+  cmd->add_option("--data", a->data,
+                  "Dataset file: CSV (episode,t,x0..,y0..,u0..), rows-json or HDF5 (robomimic, D4RL, Minari)");
+  add_data_file_options(*cmd, a->file);
   cmd->add_option("--autoencoder", a->autoencoder,
                   "Visual: a trained autoencoder.pt to reuse (default: train one into OUT)");
   cmd->add_option("--seconds", a->seconds, "Air hockey: train on this many seconds of the data's rows (20 Hz)")
@@ -154,7 +161,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--subject-draw", a->subject_draw,
                   "With --seconds: rows drawn with_replacement (the reference) or without_replacement")
       ->check(CLI::IsMember({"with_replacement", "without_replacement"}))->capture_default_str();
-  cmd->add_option("--demos", a->demos, "Demonstrations, for algorithms that collect their own data (dart)")
+  cmd->add_option("--demos", a->demos,
+                  "With --data: train on the file's first N demonstrations; for algorithms that collect their own "
+                  "data (dart): how many to collect")
       ->check(positive());
   cmd->add_option("--task", a->task, "Apply a paper task's policy and training settings")
       ->check(CLI::IsMember(tasks::task_list()));

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "stablebc/common/error.h"
+#include "stablebc/sources/data_source.h"
 #include "stablebc/training/train_run.h"
 #include "stablebc/training/train_settings.h"
 
@@ -138,6 +139,33 @@ std::string reference_data_dir() {
     if (fs::is_directory(installed, ec)) return installed.string();
   }
   return std::string(STABLEBC_SOURCE_DIR) + "/datasets/reference";
+}
+
+void add_data_file_options(CLI::App& cmd, DataFileArgs& args) {
+  cmd.add_option("--format", args.format,
+                 "Layout of --data: csv, rows-json, or the HDF5 layouts robomimic, d4rl, minari (auto: HDF5 files "
+                 "by their structure, .json as rows-json, else CSV)")
+      ->check(CLI::IsMember(sources::format_names()))
+      ->capture_default_str();
+  cmd.add_option("--x", args.x,
+                 "HDF5: datasets of the robot state, comma-separated, concatenated in order; a column range as in "
+                 "Python, e.g. obs/robot0_joint_pos or observations[0:7] (default: observations; robomimic: "
+                 "required unless the file names its keys)");
+  cmd.add_option("--y", args.y, "HDF5: datasets of the environment state (default: none)");
+  cmd.add_option("--u", args.u, "HDF5: datasets of the action (default: actions)");
+  cmd.add_option("--filter", args.filter, "robomimic: only the demonstrations listed in mask/<FILTER> (e.g. train)");
+}
+
+sources::DataSource data_source(const std::string& path, const DataFileArgs& args, int64_t demos) {
+  sources::DataSource s;
+  s.path = path;
+  s.format = sources::parse_format(args.format);
+  s.x = args.x;
+  s.y = args.y;
+  s.u = args.u;
+  s.filter = args.filter;
+  s.demos = demos;
+  return s;
 }
 
 }  // namespace stablebc::cli

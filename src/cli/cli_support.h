@@ -5,7 +5,11 @@
 #include <vector>
 
 namespace CLI {
+class App;
 class Validator;
+}
+namespace stablebc::sources {
+struct DataSource;
 }
 
 namespace stablebc::cli {
@@ -31,6 +35,16 @@ std::vector<int64_t> parse_int_list(const std::string& text, const std::string& 
 // <prefix>/share/stablebc/reference next to an installed binary, else the
 // source tree's datasets/reference.
 std::string reference_data_dir();
+
+// How --data FILE is read (sources/data_source.h): --format and, for HDF5
+// files, --x/--y/--u keys and --filter, shared by train, predict, inspect
+// and import.
+struct DataFileArgs {
+  std::string format = "auto", x, y, u, filter;
+};
+void add_data_file_options(CLI::App& cmd, DataFileArgs& args);
+// The source those options describe for `path`; `demos` > 0 takes the first demonstrations.
+sources::DataSource data_source(const std::string& path, const DataFileArgs& args, int64_t demos = 0);
 
 // Exit codes: 0 success, 1 a run failed (bad data, diverged), 2 bad arguments.
 constexpr int kExitFailure = 1;

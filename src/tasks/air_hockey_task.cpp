@@ -60,6 +60,7 @@ AirHockeyTask::AirHockeyTask(AirHockeyTaskConfig config)
         TaskInfo i;
         i.name = "air_hockey";
         i.nx = 2, i.ny = 4, i.nu = 2;
+        i.x_name = "paddle_position", i.y_name = "tracked_puck";
         i.algorithms = {"bc", "stable_bc", "stable_bc_no_a2", "stable_bc_discrete"};
         i.default_algorithms = {"bc", "stable_bc"};
         i.default_demos = {15, 60, 120, config.combined_seconds};

@@ -52,6 +52,7 @@ IntersectionTask::IntersectionTask(envs::IntersectionConfig env)
         TaskInfo i;
         i.name = "intersection";
         i.nx = 2, i.ny = 2, i.nu = 2;
+        i.x_name = "robot_car_position", i.y_name = "human_car_position";
         i.algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc", "ccil_learned", "ccil_learned_stable_bc",
                         "bc_state_noise", "stable_bc_discrete"};
         i.default_algorithms = {"bc", "stable_bc", "ccil", "ccil_stable_bc"};

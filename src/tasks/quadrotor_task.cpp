@@ -68,6 +68,7 @@ QuadrotorTask::QuadrotorTask(QuadrotorTaskConfig config)
         TaskInfo i;
         i.name = "quadrotor";
         i.nx = 6, i.ny = 0, i.nu = 3;
+        i.x_name = "quadrotor_position_velocity", i.y_name = "env_state";
         i.algorithms = {"bc", "stable_bc", "dart", "stable_bc_discrete"};
         i.default_demos = {5, 10, 20, 40, 60, 100};
         i.tests = {{1, "action noise", "success rate", false}};

@@ -81,6 +81,8 @@ struct TaskInfo {
   /// reference data folder (method,test_case,demos,cost); empty: none.
   std::string paper_curve;
   RunCost cost;  ///< one run's cost, for planning
+  /// What x and y are, as observation keys of a robomimic file (collect --format robomimic).
+  std::string x_name = "robot_state", y_name = "env_state";
 };
 
 class Task {

@@ -72,6 +72,7 @@ VisualTask::VisualTask(VisualTaskConfig config)
         TaskInfo i;
         i.name = "visual";
         i.nx = 2, i.ny = static_cast<int64_t>(config.env.image_size) * config.env.image_size, i.nu = 2;
+        i.x_name = "point_position", i.y_name = "goal_image";
         i.algorithms = {"bc", "stable_bc", "stable_bc_discrete"};
         i.default_demos = {100, 250, 500, 1000};
         i.data_unit = "data points";

@@ -42,6 +42,9 @@ struct TrainRunConfig {
   /// A frozen autoencoder (models/autoencoder.h): the policy is trained on
   /// (x, E(y)) and exported with the encoder inside, so it takes (x, y).
   std::string encoder_path;
+  /// What the data was (JSON: file, layout, keys, the file's metadata;
+  /// sources/data_source.h), written to config.json as "data"; empty: nothing.
+  std::string data_origin;
   uint64_t seed = 0;                        ///< weights, split and shuffling
   TrainerOptions trainer;                   ///< optimiser, epochs, lambdas, logging
   std::string out_dir = "results/train";

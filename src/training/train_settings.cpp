@@ -255,6 +255,7 @@ const std::vector<Field>& fields() {
        [](C& c, const Json& v) { c.trainer.checkpoint_every = integer(v, 0); }},
       {"train_rows", Role::kData, "", "", "", nullptr, nullptr},
       {"validation_rows", Role::kData, "", "", "", nullptr, nullptr},
+      {"data", Role::kData, "", "", "", nullptr, nullptr},  // the data file read, when not the native CSV
   };
   return table;
 }
@@ -346,6 +347,7 @@ std::string config_json(const TrainRunConfig& c, int64_t batch_size, int64_t n_t
   j["batch_size"] = batch_size;  // the one the trainer used (resolved from 0)
   j["train_rows"] = n_train;
   j["validation_rows"] = n_val;
+  if (!c.data_origin.empty()) j["data"] = Json::parse(c.data_origin);
   return j.dump(2) + "\n";
 }
 

@@ -11,6 +11,7 @@
 #include "stablebc/datasets/rows_json.h"
 #include "stablebc/models/policy.h"
 #include "stablebc/models/torchscript_export.h"
+#include "stablebc/sources/data_source.h"
 #include "stablebc/training/checkpoint.h"
 
 namespace stablebc::fuzz {
@@ -42,6 +43,21 @@ int expect_clear_errors(Body body) {
 }
 
 }  // namespace
+
+int hdf5_loader(const uint8_t* data, size_t size) {
+  const auto& path = as_file(data, size, ".hdf5");
+  // The layout detected, with its default keys, then with robomimic's usual ones.
+  for (const char* x : {"", "obs/robot0_joint_pos"}) {
+    expect_clear_errors([&] {
+      sources::DataSource s;
+      s.path = path;
+      s.x = x;
+      if (*x) s.y = "obs/object";
+      sources::load_data(s).data.validate();
+    });
+  }
+  return 0;
+}
 
 int csv_loader(const uint8_t* data, size_t size) {
   const auto& path = as_file(data, size, ".csv");
@@ -88,6 +104,7 @@ Target target_named(const std::string& name) {
   if (name == "rows_json_importer") return rows_json_importer;
   if (name == "policy_loader") return policy_loader;
   if (name == "checkpoint_loader") return checkpoint_loader;
+  if (name == "hdf5_loader") return hdf5_loader;
   return nullptr;
 }
 

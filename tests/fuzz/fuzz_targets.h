@@ -15,6 +15,7 @@ int csv_loader(const uint8_t* data, size_t size);        // datasets::load_csv
 int rows_json_importer(const uint8_t* data, size_t size); // datasets::load_rows_json
 int policy_loader(const uint8_t* data, size_t size);      // models::ExportedPolicy + forward
 int checkpoint_loader(const uint8_t* data, size_t size);  // training::load_checkpoint
+int hdf5_loader(const uint8_t* data, size_t size);        // sources::load_data on an HDF5 file
 
 // The target of that name ("csv_loader", ...); null for an unknown name.
 using Target = int (*)(const uint8_t*, size_t);

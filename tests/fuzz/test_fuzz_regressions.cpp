@@ -39,7 +39,7 @@ TEST_P(FuzzInputs, EndInAResultOrAClearError) {
 
 INSTANTIATE_TEST_SUITE_P(Loaders, FuzzInputs,
                          ::testing::Values("csv_loader", "rows_json_importer", "policy_loader",
-                                           "checkpoint_loader"));
+                                           "checkpoint_loader", "hdf5_loader"));
 
 }  // namespace
 }  // namespace stablebc::fuzz
