@@ -16,9 +16,18 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 
 # ---- the libraries, one per layer (cmake/StableBCLibrary.cmake) --------------
+# stablebc::runtime: an exported policy in a control loop without LibTorch
+# (src/runtime/policy_runtime.h): Eigen and the standard library only, no
+# allocation after construction.
+stablebc_add_library(runtime
+  HEADER_DIRS src/runtime
+  SOURCES src/runtime/policy_runtime.cpp)
+target_link_libraries(stablebc_runtime PUBLIC Eigen3::Eigen)
+
 # stablebc::core: datasets, dynamics, the Stable-BC loss, models, training and
-# export. Needs only LibTorch, fmt and zlib (the archive checks) at a
-# consumer's link; Eigen and nlohmann-json are used inside, header-only.
+# export. Needs only LibTorch, fmt, zlib (the archive checks) and, through the
+# runtime it exports to, Eigen's headers at a consumer's link; nlohmann-json
+# is used inside, header-only.
 stablebc_add_library(core
   HEADER_DIRS src/common datasets src/dynamics src/loss models src/training
   SOURCES
@@ -46,6 +55,7 @@ stablebc_add_library(core
     models/policy.cpp
     models/finite_weights.cpp
     models/torchscript_export.cpp
+    models/runtime_export.cpp
     models/autoencoder.cpp
     src/training/fused_adam.cpp
     src/training/trainer.cpp
@@ -60,7 +70,7 @@ stablebc_add_library(core
 # negative argument: the second moment is a sum of squares).
 set_source_files_properties(src/training/fused_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_link_libraries(stablebc_core
-  PUBLIC ${TORCH_LIBRARIES}
+  PUBLIC ${TORCH_LIBRARIES} stablebc_runtime
   PRIVATE fmt::fmt ZLIB::ZLIB $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
           $<BUILD_INTERFACE:Eigen3::Eigen>)
 
@@ -226,6 +236,7 @@ add_executable(stablebc
   train/collect_command.cpp
   eval/predict_command.cpp
   eval/inspect_command.cpp
+  eval/export_command.cpp
   eval/eval_command.cpp
   eval/reproduce_command.cpp
   eval/sweep_command.cpp

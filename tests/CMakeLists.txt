@@ -23,6 +23,12 @@ stablebc_project_target(stablebc_tests)
 include(GoogleTest)
 gtest_discover_tests(stablebc_tests DISCOVERY_TIMEOUT 60)
 
+# The runtime allocates nothing in act(): its own process, every allocation counted.
+add_executable(runtime_no_allocation runtime/no_allocation_main.cpp)
+target_link_libraries(runtime_no_allocation PRIVATE stablebc::runtime)
+stablebc_project_target(runtime_no_allocation)
+add_test(NAME runtime_no_allocation COMMAND runtime_no_allocation)
+
 # The command line: bad arguments give one line and exit code 2.
 add_test(NAME cli_bad_argument
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_argument.cmake)

@@ -1,6 +1,7 @@
 // stablebc_bench: the latency of one call of an exported policy (batch 1, one
 // thread) as a robot's control loop makes it (examples/deploy_policy), through
-// torch::jit::load alone. Counters p50_us, p99_us and max_us give the spread.
+// torch::jit::load alone and through the LibTorch-free runtime. Counters
+// p50_us, p99_us, p999_us and max_us give the spread.
 #include <benchmark/benchmark.h>
 #include <torch/script.h>
 #include <torch/torch.h>
@@ -12,7 +13,9 @@
 #include <vector>
 
 #include "stablebc/models/policy.h"
+#include "stablebc/models/runtime_export.h"
 #include "stablebc/models/torchscript_export.h"
+#include "stablebc/runtime/policy_runtime.h"
 
 namespace {
 
@@ -28,6 +31,18 @@ std::string exported_policy_path() {
     return file.string();
   }();
   return path;
+}
+
+// p50, p99, p99.9 and the worst of the timed calls (the clock's own cost
+// included).
+void report_spread(benchmark::State& state, std::vector<double>& us) {
+  std::sort(us.begin(), us.end());
+  if (us.empty()) return;
+  auto at = [&us](double q) { return us[std::min(us.size() - 1, static_cast<size_t>(q * static_cast<double>(us.size())))]; };
+  state.counters["p50_us"] = at(0.5);
+  state.counters["p99_us"] = at(0.99);
+  state.counters["p999_us"] = at(0.999);
+  state.counters["max_us"] = us.back();
 }
 
 void exported_policy_call(benchmark::State& state) {
@@ -48,13 +63,31 @@ void exported_policy_call(benchmark::State& state) {
     const auto t1 = std::chrono::steady_clock::now();
     if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  std::sort(us.begin(), us.end());
-  if (!us.empty()) {
-    state.counters["p50_us"] = us[us.size() / 2];
-    state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
-    state.counters["max_us"] = us.back();
-  }
+  report_spread(state, us);
 }
 BENCHMARK(exported_policy_call)->Name("policy_call/exported/batch1")->Unit(benchmark::kMicrosecond);
+
+// The same policy through the LibTorch-free runtime (stablebc::runtime), float and double.
+template <class Scalar>
+void runtime_policy_call(benchmark::State& state) {
+  const std::string path = exported_policy_path() + ".sbcw";
+  stablebc::models::export_runtime(stablebc::models::ExportedPolicy(exported_policy_path()), path);
+  stablebc::runtime::PolicyRuntime<Scalar> policy(path);
+  std::vector<Scalar> input = {Scalar(0.3), Scalar(-1.2), Scalar(2.0), Scalar(0.7)}, action(2);
+  for (int k = 0; k < 20; ++k) policy.act(input.data(), action.data());
+  std::vector<double> us;
+  us.reserve(1 << 16);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    policy.act(input.data(), action.data());
+    benchmark::DoNotOptimize(action.data());
+    benchmark::ClobberMemory();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  report_spread(state, us);
+}
+BENCHMARK(runtime_policy_call<float>)->Name("policy_call/runtime_float/batch1")->Unit(benchmark::kMicrosecond);
+BENCHMARK(runtime_policy_call<double>)->Name("policy_call/runtime_double/batch1")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

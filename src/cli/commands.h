@@ -12,6 +12,7 @@ void add_import_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_inspect_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 void add_collect_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);

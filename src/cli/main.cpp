@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   stablebc::cli::add_train_command(app);
   stablebc::cli::add_predict_command(app);
   stablebc::cli::add_inspect_command(app);
+  stablebc::cli::add_export_command(app);
   stablebc::cli::add_eval_command(app);
   stablebc::cli::add_reproduce_command(app);
   stablebc::cli::add_sweep_command(app);
