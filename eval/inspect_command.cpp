@@ -42,7 +42,7 @@ void run_inspect(const InspectArgs& a) {
   if (a.policy.empty() || a.data.empty()) throw UsageError("inspect: needs --policy and --data (or --results DIR)");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  const auto data = sources::load_data(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
+  const auto data = load_data_file(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
   const auto dyn = dynamics::make_dynamics(a.dynamics.empty() ? info.dynamics : a.dynamics, info.nx);
   const loss::PolicyFn fn = [&policy](const torch::Tensor& s) { return policy.forward(s); };
   double dt = a.dt;

@@ -34,7 +34,7 @@ void run_predict(const PredictArgs& a) {
       throw UsageError("--out " + a.out + " is the " + flag + " file; choose another output file");
   models::ExportedPolicy policy(a.policy);
   const auto& info = policy.info();
-  auto data = sources::load_data(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
+  auto data = load_data_file(data_source(a.data, a.file), datasets::states_for_policy(info.nx, info.ny)).data;
   torch::NoGradGuard no_grad;
   auto actions = policy.forward(data.state());
   const bool had_labels = data.nu() == info.nu;

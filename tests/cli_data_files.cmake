@@ -68,4 +68,14 @@ if(NOT err MATCHES "needs --x")
 endif()
 run(2 train --data robomimic.hdf5 --x "obs/robot0_joint_pos[2" --epochs 1 --out bad)
 run(2 train --data robomimic.hdf5 --format hdf6 --epochs 1 --out bad)
+
+
+# A file on which libhdf5 1.10 itself loops (found by fuzzing; h5py hangs on
+# it too): the watchdog ends the read with one line naming the file.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env STABLEBC_HDF5_SECONDS=3
+                        ${STABLEBC} import ${SOURCE}/tests/sources/fixtures/libhdf5_loops.hdf5 loops.csv
+                WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc EQUAL 1 OR NOT err MATCHES "^stablebc: error: .*libhdf5_loops.hdf5: HDF5 has not finished reading it in 3 s")
+  message(FATAL_ERROR "a file libhdf5 loops on: expected exit 1 and the watchdog's line, got ${rc}: ${err}")
+endif()
 message(STATUS "HDF5 files through train, predict, inspect, import and collect")

@@ -49,7 +49,7 @@ void add_import_command(CLI::App& app) {
     if (source.format == sources::Format::kAuto && !sources::is_hdf5_file(a->in))
       source.format = sources::Format::kRowsJson;  // what import converted before HDF5
     if (source.format == sources::Format::kCsv) throw UsageError("import: the input is already CSV");
-    const auto loaded = sources::load_data(source);
+    const auto loaded = load_data_file(source, {});
     datasets::save_csv(loaded.data, a->out);
     std::cout << fmt::format("imported {} rows ({} episodes) from {} ({}) into {}\n", loaded.data.size(),
                              loaded.data.num_episodes(), a->in, sources::to_string(loaded.format), a->out);

@@ -120,7 +120,7 @@ void run_train(TrainArgs a) {
                              data.num_episodes(), a.out, alg);
   } else {
     if (a.data.empty()) throw UsageError("--data is required (a dataset file: CSV, rows-json or HDF5)");
-    auto loaded = sources::load_data(data_source(a.data, a.file, a.demos),
+    auto loaded = load_data_file(data_source(a.data, a.file, a.demos),
                                      task ? task->csv_options() : datasets::CsvLoadOptions{});
     data = std::move(loaded.data);
     config.data_origin = loaded.origin_json;

@@ -87,7 +87,9 @@ LoadedData load_hdf5(const DataSource& source, Format layout, const datasets::Cs
     const auto env = Json::parse(read.env_args, nullptr, /*allow_exceptions=*/false);
     origin["env_args"] = env.is_discarded() ? Json(read.env_args) : env;
   }
-  out.origin_json = origin.dump();
+  // A file's names and env_args need not be UTF-8: invalid bytes become U+FFFD
+  // instead of a JSON exception (found by fuzzing).
+  out.origin_json = origin.dump(-1, ' ', false, Json::error_handler_t::replace);
   out.data = std::move(read.data);
   return out;
 }

@@ -2,7 +2,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -166,6 +173,64 @@ sources::DataSource data_source(const std::string& path, const DataFileArgs& arg
   s.filter = args.filter;
   s.demos = demos;
   return s;
+}
+
+namespace {
+
+// Ends the process with `message` unless destroyed within `seconds`.
+class Watchdog {
+ public:
+  Watchdog(double seconds, std::string message) : message_(std::move(message)) {
+    thread_ = std::thread([this, seconds] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!done_cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) {
+        const std::string line = "stablebc: error: " + message_ + "\n";
+        (void)!::write(2, line.data(), line.size());
+        ::_exit(kExitFailure);
+      }
+    });
+  }
+  ~Watchdog() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    done_cv_.notify_one();
+    thread_.join();
+  }
+  Watchdog(const Watchdog&) = delete;
+  Watchdog& operator=(const Watchdog&) = delete;
+
+ private:
+  std::string message_;
+  std::mutex mutex_;
+  std::condition_variable done_cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+bool hdf5_source(const sources::DataSource& s) {
+  return s.format == sources::Format::kRobomimic || s.format == sources::Format::kD4rl ||
+         s.format == sources::Format::kMinari || (s.format == sources::Format::kAuto && sources::is_hdf5_file(s.path));
+}
+
+}  // namespace
+
+sources::LoadedData load_data_file(const sources::DataSource& source, const datasets::CsvLoadOptions& csv) {
+  if (!hdf5_source(source)) return sources::load_data(source, csv);
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(source.path, ec);
+  double seconds = 60.0 + (ec ? 0.0 : static_cast<double>(bytes) / 10e6);
+  if (const char* env = std::getenv("STABLEBC_HDF5_SECONDS")) {
+    char* end = nullptr;
+    const double v = std::strtod(env, &end);
+    if (end == env || *end || !(v > 0)) throw UsageError(std::string("STABLEBC_HDF5_SECONDS: expected seconds > 0, got ") + env);
+    seconds = v;
+  }
+  const Watchdog watchdog(seconds, fmt::format("{}: HDF5 has not finished reading it in {:.0f} s; a damaged file can "
+                                               "make libhdf5 loop (h5py hangs on such files too)",
+                                               source.path, seconds));
+  return sources::load_data(source, csv);
 }
 
 }  // namespace stablebc::cli

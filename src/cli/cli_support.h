@@ -10,6 +10,10 @@ class Validator;
 }
 namespace stablebc::sources {
 struct DataSource;
+struct LoadedData;
+}
+namespace stablebc::datasets {
+struct CsvLoadOptions;
 }
 
 namespace stablebc::cli {
@@ -45,6 +49,12 @@ struct DataFileArgs {
 void add_data_file_options(CLI::App& cmd, DataFileArgs& args);
 // The source those options describe for `path`; `demos` > 0 takes the first demonstrations.
 sources::DataSource data_source(const std::string& path, const DataFileArgs& args, int64_t demos = 0);
+
+// sources::load_data under a watchdog for HDF5 files: a damaged file can make
+// libhdf5 itself loop forever (found by fuzzing; h5py hangs on it too), so
+// a read that takes longer than 60 s + 1 s per 10 MB of file (or
+// STABLEBC_HDF5_SECONDS) ends the process with one line naming the file.
+sources::LoadedData load_data_file(const sources::DataSource& source, const datasets::CsvLoadOptions& csv);
 
 // Exit codes: 0 success, 1 a run failed (bad data, diverged), 2 bad arguments.
 constexpr int kExitFailure = 1;
