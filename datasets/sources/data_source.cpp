@@ -28,6 +28,11 @@ const std::vector<std::pair<Format, std::string>>& format_table() {
 
 bool is_hdf5_layout(Format f) { return f == Format::kRobomimic || f == Format::kD4rl || f == Format::kMinari; }
 
+std::string extension(const std::string& path) {
+  const auto dot = path.rfind('.');
+  return dot == std::string::npos ? "" : path.substr(dot);
+}
+
 int64_t parse_column(const std::string& text, const std::string& key) {
   if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos)
     throw UsageError(fmt::format("key '{}': '{}' is not a column number", key, text));
@@ -37,12 +42,6 @@ int64_t parse_column(const std::string& text, const std::string& key) {
 std::vector<std::string> key_texts(const std::vector<KeyRange>& keys) {
   std::vector<std::string> out;
   for (const auto& k : keys) out.push_back(k.text());
-  return out;
-}
-
-std::string joined(const std::vector<KeyRange>& keys) {
-  std::string out;
-  for (const auto& k : keys) out += (out.empty() ? "" : ",") + k.text();
   return out;
 }
 
@@ -58,7 +57,7 @@ void check_dimensions(const datasets::Dataset& d, const datasets::CsvLoadOptions
     std::string from;
     if (keys) {
       const auto& k = part[0] == 'x' ? keys->x : part[0] == 'y' ? keys->y : keys->u;
-      from = k.empty() ? " (no keys)" : " (from " + joined(k) + ")";
+      from = k.empty() ? " (no keys)" : " (from " + keys_text(k) + ")";
     }
     throw InputError(fmt::format("{}: {} has {} columns{}, expected {}", file, part, have, from, expected));
   }
@@ -149,22 +148,31 @@ std::vector<KeyRange> parse_keys(const std::string& text) {
   return out;
 }
 
+std::string keys_text(const std::vector<KeyRange>& keys) {
+  std::string out;
+  for (const auto& k : keys) out += (out.empty() ? "" : ",") + k.text();
+  return out;
+}
+
 bool is_hdf5_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char head[8] = {};
   return in.read(head, 8) && std::memcmp(head, "\x89HDF\r\n\x1a\n", 8) == 0;
 }
 
+bool reads_as_hdf5(const DataSource& source) {
+  if (is_hdf5_layout(source.format)) return true;
+  if (source.format != Format::kAuto) return false;
+  // By name too: a damaged file gets HDF5's message.
+  const std::string ext = extension(source.path);
+  return ext == ".h5" || ext == ".hdf5" || ext == ".hdf" || ext == ".he5" || is_hdf5_file(source.path);
+}
+
 LoadedData load_data(const DataSource& source, const datasets::CsvLoadOptions& csv) {
+  if (reads_as_hdf5(source)) return load_hdf5(source, source.format, csv);
   Format format = source.format;
   const bool keys_given = !source.x.empty() || !source.y.empty() || !source.u.empty() || !source.filter.empty();
-  const auto dot = source.path.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : source.path.substr(dot);
-  const bool hdf5_name = ext == ".h5" || ext == ".hdf5" || ext == ".hdf" || ext == ".he5";
-  if (format == Format::kAuto && (hdf5_name || is_hdf5_file(source.path)))
-    return load_hdf5(source, Format::kAuto, csv);  // by name too: a damaged file gets HDF5's message
-  if (is_hdf5_layout(format)) return load_hdf5(source, format, csv);
-  if (format == Format::kAuto) format = ext == ".json" ? Format::kRowsJson : Format::kCsv;
+  if (format == Format::kAuto) format = extension(source.path) == ".json" ? Format::kRowsJson : Format::kCsv;
   if (keys_given)
     throw UsageError(fmt::format("{}: --x, --y, --u and --filter are for HDF5 files; this is read as {}", source.path,
                                  to_string(format)));

@@ -42,6 +42,8 @@ struct KeyRange {
 };
 /// "a,b[0:3],c[2:]" as key ranges; UsageError on a malformed one.
 std::vector<KeyRange> parse_keys(const std::string& text);
+/// The keys as parse_keys reads them, comma-separated.
+std::string keys_text(const std::vector<KeyRange>& keys);
 
 struct DataSource {
   std::string path;
@@ -67,6 +69,9 @@ LoadedData load_data(const DataSource& source, const datasets::CsvLoadOptions& c
 
 /// Whether `path` starts with the HDF5 signature (a missing file: false).
 bool is_hdf5_file(const std::string& path);
+/// Whether load_data reads `source` through HDF5: an HDF5 layout given, or
+/// (format auto) a name ending in .h5, .hdf5, .hdf or .he5 or the HDF5 signature.
+bool reads_as_hdf5(const DataSource& source);
 
 /// How a dataset's x and y are named in a robomimic file it is written to.
 struct RobomimicNames {

@@ -256,14 +256,6 @@ H5Shape H5File::shape(const std::string& dataset) const {
   return s;
 }
 
-std::vector<double> H5File::read_doubles(const std::string& dataset, int64_t row0, int64_t rows, int64_t col0,
-                                         int64_t cols) const {
-  check_fits(static_cast<double>(rows) * static_cast<double>(cols), sizeof(double), name_ + ": " + clean(dataset));
-  std::vector<double> out(static_cast<size_t>(std::max<int64_t>(rows, 0) * std::max<int64_t>(cols, 0)));
-  read_doubles_into(dataset, row0, rows, col0, cols, out.data(), cols, 0);
-  return out;
-}
-
 void H5File::read_doubles_into(const std::string& dataset, int64_t row0, int64_t rows, int64_t col0, int64_t cols,
                                double* dst, int64_t dst_width, int64_t dst_col) const {
   const auto s = shape(dataset);
@@ -373,21 +365,29 @@ bool H5File::has_attribute(const std::string& object, const std::string& name) c
   return r > 0;
 }
 
-std::string H5File::string_attribute(const std::string& object, const std::string& name) const {
+H5Handle H5File::open_attribute(const std::string& object, const std::string& name, int type_class,
+                                const char* one_what, H5Handle& type) const {
   const std::string where = fmt::format("attribute {} of {}", name, clean(object));
-  const H5Handle attr =
+  H5Handle attr =
       handle(H5Aopen_by_name(file_.get(), clean(object).c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   if (!attr.valid()) fail(object, "no " + where);
-  const H5Handle type = handle(H5Aget_type(attr.get()), H5Tclose);
+  type = handle(H5Aget_type(attr.get()), H5Tclose);
   const H5Handle space = handle(H5Aget_space(attr.get()), H5Sclose);
-  if (H5Tget_class(type.get()) != H5T_STRING || H5Sget_simple_extent_npoints(space.get()) != 1)
-    throw InputError(fmt::format("{}: {} is not one string", name_, where));
+  if (H5Tget_class(type.get()) != static_cast<H5T_class_t>(type_class) || H5Sget_simple_extent_npoints(space.get()) != 1)
+    throw InputError(fmt::format("{}: {} is not {}", name_, where, one_what));
+  return attr;
+}
+
+std::string H5File::string_attribute(const std::string& object, const std::string& name) const {
+  H5Handle type;
+  const H5Handle attr = open_attribute(object, name, H5T_STRING, "one string", type);
+  const std::string reading = "cannot read attribute " + name;
   const H5Handle memory = handle(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_cset(memory.get(), H5Tget_cset(type.get()));  // h5py writes str as UTF-8: no conversion to ASCII
   if (H5Tis_variable_str(type.get()) > 0) {
     H5Tset_size(memory.get(), H5T_VARIABLE);
     char* text = nullptr;
-    if (H5Aread(attr.get(), memory.get(), &text) < 0) fail(object, "cannot read " + where);
+    if (H5Aread(attr.get(), memory.get(), &text) < 0) fail(object, reading);
     std::string out = text ? text : "";
     H5free_memory(text);
     return out;
@@ -395,21 +395,15 @@ std::string H5File::string_attribute(const std::string& object, const std::strin
   const size_t size = H5Tget_size(type.get());
   H5Tset_size(memory.get(), size);
   std::vector<char> bytes(size);
-  if (H5Aread(attr.get(), memory.get(), bytes.data()) < 0) fail(object, "cannot read " + where);
+  if (H5Aread(attr.get(), memory.get(), bytes.data()) < 0) fail(object, reading);
   return std::string(bytes.data(), strnlen(bytes.data(), size));
 }
 
 int64_t H5File::integer_attribute(const std::string& object, const std::string& name) const {
-  const std::string where = fmt::format("attribute {} of {}", name, clean(object));
-  const H5Handle attr =
-      handle(H5Aopen_by_name(file_.get(), clean(object).c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.valid()) fail(object, "no " + where);
-  const H5Handle type = handle(H5Aget_type(attr.get()), H5Tclose);
-  const H5Handle space = handle(H5Aget_space(attr.get()), H5Sclose);
-  if (H5Tget_class(type.get()) != H5T_INTEGER || H5Sget_simple_extent_npoints(space.get()) != 1)
-    throw InputError(fmt::format("{}: {} is not one integer", name_, where));
+  H5Handle type;
+  const H5Handle attr = open_attribute(object, name, H5T_INTEGER, "one integer", type);
   int64_t v = 0;
-  if (H5Aread(attr.get(), H5T_NATIVE_INT64, &v) < 0) fail(object, "cannot read " + where);
+  if (H5Aread(attr.get(), H5T_NATIVE_INT64, &v) < 0) fail(object, "cannot read attribute " + name);
   return v;
 }
 

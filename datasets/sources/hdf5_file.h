@@ -81,11 +81,9 @@ class H5File {
 
   H5Shape shape(const std::string& dataset) const;
   /// Rows [row0, row0 + rows) and columns [col0, col0 + cols) of a 1-D or 2-D
-  /// float dataset, converted to double, row-major. Reads only that block.
-  std::vector<double> read_doubles(const std::string& dataset, int64_t row0, int64_t rows, int64_t col0,
-                                   int64_t cols) const;
-  /// The same block read straight into `dst`, a row-major table of
-  /// `dst_width` columns: its rows 0.. and columns [dst_col, dst_col + cols).
+  /// float dataset, converted to double, read straight into `dst`, a
+  /// row-major table of `dst_width` columns: its rows 0.. and columns
+  /// [dst_col, dst_col + cols). Reads only that block.
   void read_doubles_into(const std::string& dataset, int64_t row0, int64_t rows, int64_t col0, int64_t cols,
                          double* dst, int64_t dst_width, int64_t dst_col) const;
   /// A 1-D integer, bool or float dataset as int64 (booleans 0/1): episode ends.
@@ -113,6 +111,10 @@ class H5File {
   H5File(H5Handle file, std::string name) : file_(std::move(file)), name_(std::move(name)) {}
   [[noreturn]] void fail(const std::string& object, const std::string& what) const;
   H5Handle open_dataset(const std::string& path) const;
+  /// Attribute `name` of `object`, which must hold one value of HDF5 type
+  /// class `type_class` (`one_what`: "one string"); its type into `type`.
+  H5Handle open_attribute(const std::string& object, const std::string& name, int type_class, const char* one_what,
+                          H5Handle& type) const;
   H5Handle open_object(const std::string& path) const;
 
   H5Handle file_;

@@ -39,12 +39,6 @@ std::vector<std::string> numbered_groups(const H5File& f, const std::string& par
   return out;
 }
 
-std::string joined_paths(const std::vector<KeyRange>& keys) {
-  std::string out;
-  for (const auto& k : keys) out += (out.empty() ? "" : ",") + k.text();
-  return out;
-}
-
 // One demonstration: its group ("" for D4RL's flat file) and, for D4RL, its rows.
 struct Episode {
   std::string name;
@@ -270,7 +264,7 @@ class LayoutReader {
         }
         if (e == 0) widths[p] = width;
         if (e > 0 && width != widths[p])
-          throw InputError(fmt::format("{}: {} ({}) has {} columns in {} but {} in {}", f_.name(), joined_paths(*parts[p]),
+          throw InputError(fmt::format("{}: {} ({}) has {} columns in {} but {} in {}", f_.name(), keys_text(*parts[p]),
                                        names[p], width, ep.group, widths[p], blocks[0].group));
         total += static_cast<double>(rows[e]) * static_cast<double>(width) * 8.0;
       }

@@ -209,15 +209,10 @@ class Watchdog {
   std::thread thread_;
 };
 
-bool hdf5_source(const sources::DataSource& s) {
-  return s.format == sources::Format::kRobomimic || s.format == sources::Format::kD4rl ||
-         s.format == sources::Format::kMinari || (s.format == sources::Format::kAuto && sources::is_hdf5_file(s.path));
-}
-
 }  // namespace
 
 sources::LoadedData load_data_file(const sources::DataSource& source, const datasets::CsvLoadOptions& csv) {
-  if (!hdf5_source(source)) return sources::load_data(source, csv);
+  if (!sources::reads_as_hdf5(source)) return sources::load_data(source, csv);
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(source.path, ec);
   double seconds = 60.0 + (ec ? 0.0 : static_cast<double>(bytes) / 10e6);
