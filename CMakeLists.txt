@@ -108,6 +108,21 @@ find_package(Threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(mujoco REQUIRED)
 
+# stablebc::onnx: an exported policy as ONNX (Debian's libonnx: its protobuf
+# classes and onnx::checker; the same libonnx LibTorch links), and ONNX
+# Runtime (the npm package onnxruntime-node, run by node: scripts/onnx) as a
+# policy backend for `eval --runtime onnx` and the parity tests.
+find_package(Protobuf REQUIRED)
+find_package(ONNX REQUIRED)
+stablebc_add_library(onnx
+  HEADER_DIRS models/onnx
+  SOURCES models/onnx/onnx_export.cpp models/onnx/onnx_runtime.cpp)
+target_link_libraries(stablebc_onnx
+  PUBLIC stablebc_core
+  PRIVATE fmt::fmt onnx $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_compile_definitions(stablebc_onnx PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                                 STABLEBC_VERSION="${PROJECT_VERSION}")
+
 # stablebc::tasks: the paper's four experiments (environments, experts, the
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their
 # evaluations report. Adds OpenCV, MuJoCo and OpenMP.
@@ -242,7 +257,7 @@ add_executable(stablebc
   eval/sweep_command.cpp
   eval/report_command.cpp
 )
-target_link_libraries(stablebc PRIVATE stablebc::experiments stablebc::sources fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(stablebc PRIVATE stablebc::experiments stablebc::sources stablebc::onnx fmt::fmt nlohmann_json::nlohmann_json CLI11::CLI11)
 # The command line's private headers (src/cli) are included from the source root.
 target_include_directories(stablebc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Where the shipped reference data (the paper's published curves) lives in
@@ -276,7 +291,7 @@ if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
                  eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp
                  eval/benchmarks/autoencoder_bench.cpp eval/benchmarks/data_file_bench.cpp)
-  target_link_libraries(stablebc_bench PRIVATE stablebc::experiments stablebc::sources OpenMP::OpenMP_CXX
+  target_link_libraries(stablebc_bench PRIVATE stablebc::experiments stablebc::sources stablebc::onnx OpenMP::OpenMP_CXX
                         benchmark::benchmark)
   stablebc_project_target(stablebc_bench)
 endif()

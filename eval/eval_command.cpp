@@ -7,7 +7,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "stablebc/models/runtime_export.h"
 #include "stablebc/models/torchscript_export.h"
+#include "stablebc/onnx/onnx_runtime.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
@@ -21,6 +23,7 @@ struct EvalArgs {
   std::string policy;
   tasks::EvalOptions eval;
   int64_t player = 0;
+  std::string runtime = "torchscript";
   bool json = false;
 };
 
@@ -42,11 +45,17 @@ void run_eval(const EvalArgs& a) {
   if (a.player > 0 && !a.policy.empty()) throw UsageError("give --policy or --player, not both");
   if (a.player == 0 && a.policy.empty()) throw UsageError("--policy is required (air_hockey: or --player K)");
   std::unique_ptr<models::ExportedPolicy> policy;
-  if (a.player == 0) policy = std::make_unique<models::ExportedPolicy>(a.policy);
+  if (a.player > 0 && a.runtime != "torchscript") throw UsageError("--runtime is for --policy, not --player");
+  if (a.player == 0) {
+    policy = std::make_unique<models::ExportedPolicy>(a.policy);
+    if (a.runtime == "runtime") policy->set_backend(models::runtime_backend(*policy));
+    if (a.runtime == "onnx") policy->set_backend(models::onnx_backend(*policy));
+  }
   const auto r = policy ? task->evaluate(*policy, options) : subjects->evaluate_subject(a.player - 1, options);
   if (a.json) {
     nlohmann::json j = {{"task", task->name()},   {"policy", a.policy},
                         {"algorithm", policy ? policy->info().algorithm : fmt::format("player {}", a.player)},
+                        {"runtime", policy ? policy->backend_name() : "simulated player"},
                         {"test_case", r.test_case}, {"test_name", r.test_name},
                         {"rollouts", options.rollouts}, {"seed", a.eval.seed},
                         {"metric", task->test_metric(r.test_case)}, {"mean", r.mean},
@@ -55,8 +64,9 @@ void run_eval(const EvalArgs& a) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::cout << fmt::format("{} test {} ({}), {} rollouts: {} {:.3f} +- {:.3f} (mean +- SEM; {} is better)\n",
-                           task->name(), r.test_case, r.test_name, r.scores.size(), task->test_metric(r.test_case),
+  std::cout << fmt::format("{} test {} ({}), {} rollouts{}: {} {:.3f} +- {:.3f} (mean +- SEM; {} is better)\n",
+                           task->name(), r.test_case, r.test_name, r.scores.size(),
+                           policy ? " through " + policy->backend_name() : "", task->test_metric(r.test_case),
                            r.mean, r.sem, task->test_lower_is_better(r.test_case) ? "lower" : "higher");
   for (const auto& [key, value] : r.details) std::cout << fmt::format("  {}: {:.4g}\n", key, value);
   if (!a.eval.plot_path.empty()) std::cout << "wrote " << a.eval.plot_path << "\n";
@@ -87,6 +97,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--action-noise", a->eval.action_noise,
                   "Quadrotor: test-time action noise, std as a fraction of (1, 0.4, 0.4) (default 0.1)")
       ->check(non_negative());
+  cmd->add_option("--runtime", a->runtime,
+                  "What runs the policy: torchscript (LibTorch), runtime (stablebc::runtime, as a control loop "
+                  "would) or onnx (the policy exported to ONNX, in ONNX Runtime)")
+      ->check(CLI::IsMember({"torchscript", "runtime", "onnx"}))
+      ->capture_default_str();
   cmd->add_flag("--json", a->json, "Print the result (and every rollout's score) as JSON");
   cmd->callback([a] { run_eval(*a); });
 }

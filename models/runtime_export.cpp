@@ -66,6 +66,30 @@ runtime::PolicyWeights runtime_weights(const ExportedPolicy& policy) {
   return w;
 }
 
+namespace {
+
+class RuntimeBackend final : public PolicyBackend {
+ public:
+  explicit RuntimeBackend(const runtime::PolicyWeights& w) : rt_(w) {}
+  std::string name() const override { return "runtime"; }
+  torch::Tensor forward(const torch::Tensor& state) override {
+    auto action = torch::empty({state.size(0), rt_.nu()}, torch::kFloat32);
+    const float* s = state.data_ptr<float>();
+    float* a = action.data_ptr<float>();
+    for (int64_t r = 0; r < state.size(0); ++r) rt_.act(s + r * rt_.state_size(), a + r * rt_.nu());
+    return action;
+  }
+
+ private:
+  runtime::PolicyRuntime<float> rt_;
+};
+
+}  // namespace
+
+std::unique_ptr<PolicyBackend> runtime_backend(const ExportedPolicy& policy) {
+  return std::make_unique<RuntimeBackend>(runtime_weights(policy));
+}
+
 void export_runtime(const ExportedPolicy& policy, const std::string& path) {
   const auto w = runtime_weights(policy);
   write_atomically(path, [&](const std::string& tmp) {

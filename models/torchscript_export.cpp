@@ -138,11 +138,15 @@ torch::Tensor ExportedPolicy::forward(const torch::Tensor& state) {
         path_, bad[0].item<int64_t>() + 1, bad[1].item<int64_t>() + 1,
         state[bad[0].item<int64_t>()][bad[1].item<int64_t>()].item<double>()));
   }
-  auto action = module_->forward({input}).toTensor();
+  auto action = backend_ ? backend_->forward(input.contiguous()) : module_->forward({input}).toTensor();
   if (!torch::isfinite(action).all().item<bool>())
     throw InputError(path_ + ": the policy's output is NaN or infinite");
   return action;
 }
+
+void ExportedPolicy::set_backend(std::unique_ptr<PolicyBackend> backend) { backend_ = std::move(backend); }
+
+std::string ExportedPolicy::backend_name() const { return backend_ ? backend_->name() : "torchscript"; }
 
 void ExportedPolicy::expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const {
   if (info_.nx != nx || info_.ny != ny || info_.nu != nu)

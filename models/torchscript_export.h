@@ -38,6 +38,19 @@ struct ExportedPolicyInfo {
   std::string algorithm, dynamics, task;
 };
 
+/// What computes an exported policy's forward instead of LibTorch's TorchScript
+/// interpreter: the LibTorch-free runtime (models/runtime_export.h) or ONNX
+/// Runtime (onnx/onnx_runtime.h), so that an evaluation can run the policy
+/// exactly as it will be deployed.
+class PolicyBackend {
+ public:
+  virtual ~PolicyBackend() = default;
+  /// "runtime", "onnx", ...
+  virtual std::string name() const = 0;
+  /// state [B, nx + ny] float32, contiguous, finite -> action [B, nu] float32.
+  virtual torch::Tensor forward(const torch::Tensor& state) = 0;
+};
+
 /// A loaded exported policy: the module and its attributes. Throws InputError
 /// naming the file when it is missing, not TorchScript, or lacks the attributes.
 class ExportedPolicy {
@@ -49,14 +62,20 @@ class ExportedPolicy {
 
   const ExportedPolicyInfo& info() const { return info_; }
   const std::string& path() const { return path_; }
-  /// state [B, nx + ny] (any float dtype) -> action [B, nu], float32.
+  /// state [B, nx + ny] (any float dtype) -> action [B, nu], float32; through
+  /// the backend if one is set, else TorchScript.
   torch::Tensor forward(const torch::Tensor& state);
+  /// Computes forward() with `backend` from now on (nullptr: TorchScript again).
+  void set_backend(std::unique_ptr<PolicyBackend> backend);
+  /// "torchscript" or the backend's name.
+  std::string backend_name() const;
   /// Throws InputError if the policy does not have these dimensions.
   void expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const;
 
  private:
   std::string path_;
   std::unique_ptr<torch::jit::Module> module_;
+  std::unique_ptr<PolicyBackend> backend_;
   ExportedPolicyInfo info_;
 };
 

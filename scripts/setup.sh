@@ -39,13 +39,20 @@ export DEBIAN_FRONTEND=noninteractive
 #                                     and written through its C API: datasets/sources)
 #   python3-h5py                      the tests write their HDF5 fixtures with h5py, in each
 #                                     layout exactly as those projects write theirs
+#   libonnx-dev libprotobuf-dev       ONNX export (models/onnx): the ONNX protobuf classes, written
+#                                     with protobuf, and onnx::checker on every export
+#   stress-ng                         load on the other core while scripts/bench_deadlines.sh
+#                                     measures the 1 kHz control loop's deadlines
+#   nodejs npm                        (only if no node is installed) to run ONNX Runtime, the npm
+#                                     package onnxruntime-node, in the ONNX parity tests
 #   doxygen                           the API reference of the installed headers (docs/Doxyfile;
 #                                     the api_docs test fails on any warning)
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
   libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev libcmark-gfm-dev \
-  libcmark-gfm-extensions-dev libhdf5-dev python3-h5py doxygen"
+  libcmark-gfm-extensions-dev libhdf5-dev python3-h5py libonnx-dev libprotobuf-dev stress-ng doxygen"
+command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || PACKAGES="$PACKAGES nodejs npm"
 
 missing=""
 for p in $PACKAGES; do
@@ -73,3 +80,14 @@ for lib in libblas.so.3 liblapack.so.3; do
   fi
 done
 echo "setup.sh: system packages ready"
+
+# ONNX Runtime for the tests and `eval --runtime onnx`: onnxruntime-node at the
+# version scripts/onnx/package-lock.json pins, its CPU library inside the
+# package. --ignore-scripts: its install script only fetches GPU parts from
+# outside the npm registry (and fails here).
+onnx_dir="$(cd "$(dirname "$0")" && pwd)/onnx"
+if [ ! -f "$onnx_dir/node_modules/onnxruntime-node/package.json" ]; then
+  echo "setup.sh: installing onnxruntime-node into $onnx_dir/node_modules"
+  (cd "$onnx_dir" && npm ci --ignore-scripts --no-audit --no-fund)
+fi
+echo "setup.sh: ONNX Runtime ready ($onnx_dir)"

@@ -6,10 +6,11 @@ file(GLOB STABLEBC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/
 add_executable(stablebc_tests
   support/test_support.cpp
   support/small_grid.cpp
+  support/task_policies.cpp
   ${STABLEBC_TEST_SOURCES}
   fuzz/fuzz_targets.cpp
 )
-target_link_libraries(stablebc_tests PRIVATE stablebc::experiments stablebc::sources OpenMP::OpenMP_CXX Eigen3::Eigen
+target_link_libraries(stablebc_tests PRIVATE stablebc::experiments stablebc::sources stablebc::onnx OpenMP::OpenMP_CXX Eigen3::Eigen
                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 # tests/support/ is included from the source root.
 target_include_directories(stablebc_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -35,7 +36,7 @@ add_test(NAME cli_bad_argument
 
 # The installed package and the examples built against it, each as its own
 # CMake project (examples/). A consumer of stablebc::core links neither OpenCV
-# nor MuJoCo nor Boost; the deployment example links LibTorch alone.
+# nor MuJoCo nor Boost; the deployment example links the runtime alone (no LibTorch).
 set(STABLEBC_TEST_PREFIX ${PROJECT_BINARY_DIR}/test-install)
 set(STABLEBC_EXAMPLES_BINARY ${PROJECT_BINARY_DIR}/examples)
 add_test(NAME package_install
@@ -52,7 +53,7 @@ function(stablebc_example_build name forbid)
 endfunction()
 stablebc_example_build(train_own_data "opencv;mujoco;boost")
 stablebc_example_build(custom_dynamics "opencv;mujoco;boost")
-stablebc_example_build(deploy_policy "stablebc;opencv;mujoco;boost")
+stablebc_example_build(deploy_policy "torch;stablebc_core;opencv;mujoco;boost;hdf5;onnx")
 
 add_test(NAME example_train_own_data
   COMMAND ${CMAKE_COMMAND} "-DEXPECT=stable_bc: final MSE" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
@@ -61,12 +62,21 @@ add_test(NAME example_train_own_data
           ${STABLEBC_EXAMPLES_BINARY}/own_robot)
 set_tests_properties(example_train_own_data PROPERTIES
   FIXTURES_REQUIRED example_train_own_data FIXTURES_SETUP own_robot_policy)
+add_test(NAME example_deploy_export
+  COMMAND $<TARGET_FILE:stablebc> export ${STABLEBC_EXAMPLES_BINARY}/own_robot/stable_bc/policy.pt
+          --out ${STABLEBC_EXAMPLES_BINARY}/own_robot/stable_bc/policy.sbcw)
+set_tests_properties(example_deploy_export PROPERTIES
+  FIXTURES_REQUIRED own_robot_policy FIXTURES_SETUP own_robot_runtime_policy)
+# 10 s of the 1 kHz loop with the policy at 10 Hz; it must bring the base to
+# within 0.2 m of its goals (deadlines are measured, not tested: this machine
+# is shared; scripts/bench_deadlines.sh measures them).
 add_test(NAME example_deploy_policy
-  COMMAND ${CMAKE_COMMAND} "-DEXPECT=latency per call: median" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
+  COMMAND ${CMAKE_COMMAND} "-DEXPECT=missed deadlines.*mean distance to goal after 5 s 0[.][01]" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
           ${STABLEBC_EXAMPLES_BINARY}/deploy_policy/deploy_policy
-          ${STABLEBC_EXAMPLES_BINARY}/own_robot/stable_bc/policy.pt --calls 2000 --rate-hz 1000)
+          ${STABLEBC_EXAMPLES_BINARY}/own_robot/stable_bc/policy.sbcw --ticks 10000
+          --json ${STABLEBC_EXAMPLES_BINARY}/own_robot/deploy.json)
 set_tests_properties(example_deploy_policy PROPERTIES
-  FIXTURES_REQUIRED "example_deploy_policy;own_robot_policy")
+  FIXTURES_REQUIRED "example_deploy_policy;own_robot_runtime_policy")
 add_test(NAME example_custom_dynamics
   COMMAND ${CMAKE_COMMAND} "-DEXPECT=stable_bc_model_based: upright" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_expect.cmake --
           ${STABLEBC_EXAMPLES_BINARY}/custom_dynamics/custom_dynamics 100)
@@ -95,5 +105,8 @@ add_test(NAME cli_one_writer
 add_test(NAME cli_data_files
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_data_files
           -DPYTHON=/usr/bin/python3 -DSOURCE=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_data_files.cmake)
+add_test(NAME cli_deploy_formats
+  COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_deploy_formats
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_deploy_formats.cmake)
 add_test(NAME cli_range_checks
   COMMAND ${CMAKE_COMMAND} -DSTABLEBC=$<TARGET_FILE:stablebc> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_range_checks.cmake)

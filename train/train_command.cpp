@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/sources/data_source.h"
@@ -30,6 +31,7 @@ struct TrainArgs {
   std::string subject_draw = tasks::to_string(tasks::Draw::kWithReplacement);
   bool resume = false, model_based = false;
   int64_t demos = 0, seconds = 0;
+  std::vector<std::string> exports;  ///< deployable forms beside policy.pt
   DataFileArgs file;
   // The training settings' flags (training/train_settings.h), by config.json key.
   std::map<std::string, std::string> values;
@@ -144,6 +146,8 @@ void run_train(TrainArgs a) {
   const auto& last = result.history.back();
   std::cout << fmt::format("final loss {:.5g} (mse {:.5g}); wrote {} and {}/loss_curve.csv\n",
                            last.total, last.mse, result.policy_path, config.out_dir);
+  for (const auto& format : a.exports)
+    write_deployable(result.policy_path, format, config.out_dir + (format == "onnx" ? "/policy.onnx" : "/policy.sbcw"));
 }
 
 }  // namespace
@@ -187,6 +191,11 @@ void add_train_command(CLI::App& app) {
     }
   }
   cmd->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt if it exists");
+  cmd->add_option("--export", a->exports,
+                  "Also write the policy as onnx (OUT/policy.onnx) and/or runtime (OUT/policy.sbcw); "
+                  "comma-separated")
+      ->delimiter(',')
+      ->check(CLI::IsMember(export_formats()));
   cmd->add_option("--out", a->out, "Output folder")->check(output_path())->capture_default_str();
   cmd->callback([a] { run_train(*a); });
 }

@@ -1,10 +1,14 @@
-# Deployment needs LibTorch only: no StableBC library, headers or package.
-#   cmake -S . -B build && cmake --build build
+# Deployment needs the LibTorch-free runtime and Eigen only: no LibTorch, no
+# other StableBC library.
+#   cmake -S . -B build -DCMAKE_PREFIX_PATH=<StableBC's install prefix> && cmake --build build
 cmake_minimum_required(VERSION 3.18)
 project(deploy_policy LANGUAGES CXX)
 
-find_package(Torch REQUIRED)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+find_package(StableBC 0.5 REQUIRED COMPONENTS runtime)
 
 add_executable(deploy_policy main.cpp)
-target_link_libraries(deploy_policy PRIVATE ${TORCH_LIBRARIES})
+target_link_libraries(deploy_policy PRIVATE stablebc::runtime)
 target_compile_features(deploy_policy PRIVATE cxx_std_17)

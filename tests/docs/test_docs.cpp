@@ -132,7 +132,7 @@ TEST(Docs, NoLayerIncludesOneAboveIt) {
   // docs/layout.md: core < tasks < runner < reports < studies; a header of a
   // layer includes only its own layer's and those below.
   const std::vector<std::vector<std::string>> layers = {
-      {"common", "runtime", "datasets", "sources", "dynamics", "loss", "models", "training"},
+      {"common", "runtime", "datasets", "sources", "onnx", "dynamics", "loss", "models", "training"},
       {"envs", "experts", "vision", "augment", "algorithms", "tasks", "stats", "plot"},
       {"runner"},
       {"reports"},

@@ -8,43 +8,18 @@
 #include <fstream>
 #include <iterator>
 
-#include "stablebc/models/autoencoder.h"
 #include "stablebc/models/initialization.h"
 #include "stablebc/models/runtime_export.h"
 #include "stablebc/runtime/policy_runtime.h"
 #include "stablebc/tasks/task.h"
+#include "tests/support/task_policies.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc {
 namespace {
 
+using testing::export_task_policy;
 using testing::TempDir;
-
-// A task's policy with random weights, normalisation and output map, exported.
-std::string export_task_policy(const std::string& name, const TempDir& dir, torch::Generator& gen) {
-  const auto task = tasks::make_task(name);
-  const auto config = task->train_config("stable_bc");
-  std::unique_ptr<models::Autoencoder> encoder;
-  int64_t ny = task->ny();
-  if (task->info().trains_encoder) {
-    encoder = std::make_unique<models::Autoencoder>(models::AutoencoderOptions(task->ny()));
-    (*encoder)->reset_parameters(11);
-    ny = (*encoder)->options().latent();
-  }
-  models::Policy policy(models::PolicyOptions(task->nx(), ny, task->nu())
-                            .hidden(config.hidden)
-                            .activation(config.activation));
-  policy->reset_parameters(gen);
-  const int64_t ns = task->nx() + ny;
-  policy->set_input_normalization(torch::randn({ns}, gen, torch::kFloat32),
-                                  torch::rand({ns}, gen, torch::kFloat32) + 0.5);
-  policy->set_output_affine(torch::rand({task->nu()}, gen, torch::kFloat32) + 0.5,
-                            torch::randn({task->nu()}, gen, torch::kFloat32));
-  models::ExportInfo info{"stable_bc", "single_integrator", name, encoder ? encoder->get() : nullptr};
-  const std::string path = dir.file(name + ".pt");
-  models::export_policy(policy, info, path);
-  return path;
-}
 
 template <class Scalar>
 double largest_relative_error(runtime::PolicyRuntime<Scalar>& rt, const torch::Tensor& states,
@@ -77,8 +52,7 @@ TEST(PolicyRuntime, ActsAsTheTorchScriptPolicyOnEveryTask) {
     EXPECT_EQ(f.ny(), policy.info().ny);
     EXPECT_EQ(f.task(), name);
     // 10,000 states around the normalisation's range (visual: pixels 0..255).
-    auto states = torch::randn({10000, f.state_size()}, gen, torch::kFloat64) * 3;
-    if (name == "visual") states.narrow(1, f.nx(), f.ny()).uniform_(0, 255, gen);
+    const auto states = testing::random_states(name, 10000, f.nx(), f.ny(), gen).to(torch::kFloat64);
     torch::Tensor expected;
     {
       torch::NoGradGuard no_grad;
