@@ -45,6 +45,7 @@ stablebc_add_library(core
     datasets/rows_json.cpp
     datasets/batching.cpp
     src/dynamics/single_integrator.cpp
+    src/dynamics/double_integrator.cpp
     src/dynamics/quadrotor.cpp
     src/dynamics/registry.cpp
     src/loss/closed_loop_jacobian.cpp
@@ -290,7 +291,8 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(stablebc_bench eval/benchmarks/train_step_bench.cpp eval/benchmarks/quadrotor_bench.cpp
                  eval/benchmarks/air_hockey_bench.cpp eval/benchmarks/policy_latency_bench.cpp
-                 eval/benchmarks/autoencoder_bench.cpp eval/benchmarks/data_file_bench.cpp)
+                 eval/benchmarks/autoencoder_bench.cpp eval/benchmarks/data_file_bench.cpp
+                 eval/benchmarks/scale_bench.cpp)
   target_link_libraries(stablebc_bench PRIVATE stablebc::experiments stablebc::sources stablebc::onnx OpenMP::OpenMP_CXX
                         benchmark::benchmark)
   stablebc_project_target(stablebc_bench)

@@ -6,7 +6,11 @@
 #      inferred at every tick), TICKS ticks, pinned to core 1: alone and with
 #      stress-ng loading core 0 (and, for the "stress-both" row, both cores),
 #      as SCHED_OTHER, as SCHED_FIFO 80 with mlockall, and the latter
-#      sleeping only until 100 us before each deadline and spinning from there.
+#      sleeping only until 100 us before each deadline and spinning from there;
+#      with RT_UNTHROTTLE=1 (root) also "fifo-busy": never sleeping (spinning
+#      990 us of each 1 ms), which needs the kernel's real-time throttling
+#      (sched_rt_runtime_us, 95 % by default) off for the run; it is restored.
+# LOOPS="stress:fifo alone:other" picks rows (default: all).
 # Writes OUT/latency.json, OUT/loop_<load>_<sched>.json and OUT/deadlines.md
 # (each atomically; a run killed halfway keeps the finished files).
 #
@@ -23,7 +27,7 @@ done
 command -v stress-ng >/dev/null || { echo "bench_deadlines.sh: stress-ng missing (sh scripts/setup.sh)" >&2; exit 1; }
 mkdir -p "$out"
 work=$(mktemp -d)
-trap 'rm -rf "$work"; [ -n "${stress_pid:-}" ] && kill "$stress_pid" 2>/dev/null; true' EXIT
+trap 'rm -rf "$work"; [ -n "${stress_pid:-}" ] && kill "$stress_pid" 2>/dev/null; [ -n "${throttle:-}" ] && echo "$throttle" >/proc/sys/kernel/sched_rt_runtime_us; true' EXIT
 
 echo "== a trained intersection policy (10 demonstrations, Stable-BC)" >&2
 "$build/stablebc" collect --task intersection --demos 10 --seed 1 --out "$work/demos.csv" >/dev/null
@@ -63,7 +67,13 @@ loop() {  # load mode
     other) flags="" ;;
     fifo) flags="--fifo --mlock" ;;
     fifo-spin) flags="--fifo --mlock --spin-us 100" ;;
+    fifo-busy) flags="--fifo --mlock --spin-us 990" ;;
   esac
+  throttle=""
+  if [ "$2" = fifo-busy ]; then
+    throttle=$(cat /proc/sys/kernel/sched_rt_runtime_us)
+    echo -1 >/proc/sys/kernel/sched_rt_runtime_us
+  fi
   stress_pid=""
   case "$1" in
     stress) stress-ng --cpu 1 --taskset 0 --timeout 0 --quiet & stress_pid=$! ;;
@@ -74,12 +84,12 @@ loop() {  # load mode
   # shellcheck disable=SC2086
   "$deploy" "$work/run/policy.sbcw" --ticks "$ticks" --rate-hz 1000 --policy-hz 1000 --cpu 1 $flags \
     --json "$out/loop_$1_$2.json" | sed 's/^/   /' >&2
+  [ -n "$throttle" ] && echo "$throttle" >/proc/sys/kernel/sched_rt_runtime_us
   if [ -n "$stress_pid" ]; then kill "$stress_pid"; wait "$stress_pid" 2>/dev/null || true; stress_pid=""; fi
 }
-for load in alone stress; do
-  for mode in other fifo fifo-spin; do loop "$load" "$mode"; done
-done
-loop stress-both fifo-spin
+rows="alone:other alone:fifo alone:fifo-spin stress:other stress:fifo stress:fifo-spin stress-both:fifo-spin"
+[ "${RT_UNTHROTTLE:-0}" = 1 ] && rows="$rows alone:fifo-busy stress:fifo-busy"
+for row in ${LOOPS:-$rows}; do loop "${row%%:*}" "${row#*:}"; done
 
 /usr/bin/python3 - "$out" "$ticks" <<'PY'
 import json, os, sys
@@ -96,9 +106,10 @@ lines += ["", f"The loop: examples/deploy_policy, {ticks:,} ticks at 1 kHz on ab
           "| load | scheduling | inference p99 us | inference max us | lateness p99 us | lateness p99.9 us | worst lateness us | missed deadlines |",
           "|---|---|---|---|---|---|---|---|"]
 names = {"other": "SCHED_OTHER", "fifo": "SCHED_FIFO 80 + mlockall",
-         "fifo-spin": "SCHED_FIFO 80 + mlockall, spin the last 100 us"}
+         "fifo-spin": "SCHED_FIFO 80 + mlockall, spin the last 100 us",
+         "fifo-busy": "SCHED_FIFO 80 + mlockall, spin 990 us, RT throttling off"}
 for load in ("alone", "stress", "stress-both"):
-    for sched in ("other", "fifo", "fifo-spin"):
+    for sched in ("other", "fifo", "fifo-spin", "fifo-busy"):
         p = f"{out}/loop_{load}_{sched}.json"
         if not os.path.exists(p):
             continue

@@ -25,6 +25,11 @@ class Dynamics {
   /// Environment dimension for which g is known; 0 when g is not modelled.
   virtual int64_t ny_modelled() const { return 0; }
 
+  /// True when the environment y holds still (a goal, an obstacle): g = 0
+  /// and y takes no part in the model-based error dynamics, which are then
+  /// those of x alone, A = df/dx + df/du dpi/dx.
+  virtual bool static_environment() const { return false; }
+
   /// x [B, nx], y [B, ny], u [B, nu] -> y_dot [B, ny]. Only valid when
   /// ny_modelled() > 0.
   virtual torch::Tensor g(const torch::Tensor& x, const torch::Tensor& y,
@@ -36,7 +41,8 @@ std::string dynamics_names();
 /// The same names as a list (for command-line checks); make_dynamics accepts each.
 std::vector<std::string> dynamics_list();
 
-/// "single_integrator" (x_dot = u, dimension `dim`) or "quadrotor" (spec section 2).
+/// "single_integrator" (x_dot = u, dimension `dim`), "double_integrator"
+/// (x = (q, q_dot) of size `dim`, x_dot = (q_dot, u)) or "quadrotor" (spec section 2).
 /// Throws InputError for an unknown name.
 std::unique_ptr<Dynamics> make_dynamics(const std::string& name, int64_t dim = 2);
 

@@ -4,6 +4,7 @@
 
 #include "stablebc/common/error.h"
 #include "stablebc/dynamics/dynamics.h"
+#include "stablebc/dynamics/double_integrator.h"
 #include "stablebc/dynamics/quadrotor.h"
 #include "stablebc/dynamics/single_integrator.h"
 
@@ -24,6 +25,7 @@ struct DynamicsEntry {
 
 constexpr DynamicsEntry kDynamics[] = {
     {"single_integrator", [](int64_t dim) -> std::unique_ptr<Dynamics> { return std::make_unique<SingleIntegrator>(dim); }},
+    {"double_integrator", [](int64_t dim) -> std::unique_ptr<Dynamics> { return std::make_unique<DoubleIntegrator>(dim); }},
     {"quadrotor", [](int64_t) -> std::unique_ptr<Dynamics> { return std::make_unique<Quadrotor>(); }},
 };
 

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -20,6 +21,7 @@ namespace {
 // eigendecomposition itself).
 struct SampleScreen {
   bool finite = true;
+  bool certified = false;  // decided by a certificate, without its eigenvalues
   int64_t positive = 0;  // unstable eigenvalues (Re > 0, or |mu| beyond the radius)
   double gap = 0;        // smallest distance between two eigenvalues
   double scale = 1;      // 1 + largest |eig|
@@ -65,6 +67,61 @@ SampleScreen screen_2x2(const double* m, const Criterion& c) {
   return s;
 }
 
+// Certificates that decide a continuous-time sample without its eigenvalues,
+// each exact in exact arithmetic and kept on the safe side of rounding:
+//  - Gershgorin: every eigenvalue lies in a disc centred at a_ii of radius
+//    sum_j!=i |a_ij| (rows; or columns, the discs of A^T); all discs left of
+//    the imaginary axis: stable; all right of it: every eigenvalue unstable.
+//  - The symmetric part H = (A + A^T) / 2 bounds the real parts (Bendixson):
+//    lambda_min(H) <= Re eig(A) <= lambda_max(H). A Cholesky factorisation of
+//    -H (of H) minus a margin above its rounding succeeding proves H negative
+//    (positive) definite: stable (every eigenvalue unstable). About n^3 / 3
+//    flops against the Schur form's 10 n^3 or more.
+enum class Verdict { kUndecided, kStable, kAllUnstable };
+
+Verdict gershgorin(const double* a, int64_t n) {
+  bool rows_left = true, rows_right = true, cols_left = true, cols_right = true;
+  for (int64_t i = 0; i < n; ++i) {
+    double row = 0, col = 0;
+    for (int64_t j = 0; j < n; ++j) {
+      if (j == i) continue;
+      row += std::fabs(a[i * n + j]);
+      col += std::fabs(a[j * n + i]);
+    }
+    const double d = a[i * n + i];
+    // A relative margin for the rounding of the sums (n terms).
+    const double slack = 4.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() * (std::fabs(d) + row);
+    const double cslack = 4.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() * (std::fabs(d) + col);
+    rows_left = rows_left && d + row + slack < 0;
+    rows_right = rows_right && d - row - slack > 0;
+    cols_left = cols_left && d + col + cslack < 0;
+    cols_right = cols_right && d - col - cslack > 0;
+  }
+  if (rows_left || cols_left) return Verdict::kStable;
+  if (rows_right || cols_right) return Verdict::kAllUnstable;
+  return Verdict::kUndecided;
+}
+
+Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::LLT<Eigen::MatrixXd>& llt) {
+  double largest = 0;
+  for (int64_t i = 0; i < n; ++i)
+    for (int64_t j = 0; j < n; ++j) {
+      h(i, j) = 0.5 * (a[i * n + j] + a[j * n + i]);
+      largest = std::max(largest, std::fabs(h(i, j)));
+    }
+  if (largest == 0) return Verdict::kUndecided;
+  // Cholesky is backward stable: it succeeds on H + E, |E| <= c n eps |H|;
+  // asking it to succeed on H minus a larger shift proves H itself definite.
+  const double shift = 64.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() * largest * static_cast<double>(n);
+  for (const double sign : {-1.0, 1.0}) {
+    Eigen::MatrixXd shifted = sign * h;
+    shifted.diagonal().array() -= shift;
+    llt.compute(shifted);
+    if (llt.info() == Eigen::Success) return sign < 0 ? Verdict::kStable : Verdict::kAllUnstable;
+  }
+  return Verdict::kUndecided;
+}
+
 // `m` holds the matrices whose eigenvalues are classified (A, or I + dt A).
 std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) {
   torch::NoGradGuard no_grad;
@@ -77,7 +134,8 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
   // LAPACK's geev through torch. The screen only classifies: the
   // differentiable eigenvalues still come from torch::linalg::eigvals.
   Eigen::EigenSolver<Eigen::MatrixXd> solver(static_cast<Eigen::Index>(n));
-  Eigen::MatrixXd m(n, n);
+  Eigen::MatrixXd m(n, n), h(n, n);
+  Eigen::LLT<Eigen::MatrixXd> llt(static_cast<Eigen::Index>(n));
   for (int64_t b = 0; b < batch; ++b) {
     const double* mb = p + b * n * n;
     out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
@@ -86,9 +144,22 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
       out[b] = screen_2x2(mb, c);
       continue;
     }
-    // Continuous: a matrix certified Hurwitz has no unstable eigenvalue and
-    // takes no further part (about 10x cheaper than the Schur form below).
-    if (!c.discrete && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) continue;
+    if (!c.discrete) {
+      // Certified stable: no unstable eigenvalue, no further part. Certified
+      // all unstable: the trace is the term (eigen_term). Else the Routh test
+      // (n <= 16, exact up to its rounding bound) and finally the Schur form.
+      Verdict v = gershgorin(mb, n);
+      if (v == Verdict::kUndecided) v = symmetric_part(mb, n, h, llt);
+      if (v == Verdict::kUndecided && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) v = Verdict::kStable;
+      if (v != Verdict::kUndecided) {
+        out[b].certified = true;
+        if (v == Verdict::kAllUnstable) {
+          out[b].positive = n;
+          out[b].gap = std::numeric_limits<double>::infinity();  // not needed: the trace route
+        }
+        continue;
+      }
+    }
     m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
     solver.compute(m, /*computeEigenvectors=*/false);
     if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample
@@ -170,6 +241,7 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
       continue;
     }
     out.positive_eigs += s.positive;
+    out.certified_samples += s.certified;
     if (s.positive == 0) continue;
     ++out.unstable_samples;
     const bool defective = s.gap < tol * s.scale;
@@ -201,6 +273,7 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
       mixed_m.register_hook(
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
+    out.eigvals_samples = static_cast<int64_t>(mixed.size());
     const auto eig = torch::linalg::eigvals(mixed_m);
     auto eig_part = discrete ? torch::relu(torch::abs(eig) - criterion.radius).sum()
                              : torch::relu(torch::real(eig)).sum();

@@ -41,6 +41,12 @@ struct EigenTerm {
   int64_t skipped_nonfinite = 0;    ///< samples whose A has NaN or inf entries
   int64_t skipped_defective = 0;    ///< samples with stable and unstable eigenvalues, two of
                                     /// them nearly coincident
+  /// Samples decided by a certificate (Gershgorin discs, the symmetric part's
+  /// definiteness, the Routh test) without computing their eigenvalues.
+  int64_t certified_samples = 0;
+  /// Samples whose eigenvalues went through the differentiable
+  /// torch::linalg::eigvals (those with eigenvalues on both sides).
+  int64_t eigvals_samples = 0;
   /// Filled during backward: samples whose gradient came out non-finite and was
   /// replaced by zero (a last line of defence behind the two filters above).
   std::shared_ptr<int64_t> zeroed_gradients = std::make_shared<int64_t>(0);
@@ -51,7 +57,10 @@ struct EigenTerm {
 torch::Tensor zero_nonfinite_samples(const torch::Tensor& grad, int64_t* zeroed);
 
 /// a [B, n, n]. Only the unstable samples contribute to the value and the
-/// gradient (ReLU is zero elsewhere). Continuous: samples with every eigenvalue
+/// gradient (ReLU is zero elsewhere). Continuous: each sample is first
+/// screened by certificates (Gershgorin discs, the Cholesky factorisation of
+/// its symmetric part, for n <= 16 the Routh test), then by a real Schur form
+/// without vectors. Continuous: samples with every eigenvalue
 /// unstable contribute tr(A) (the sum of all eigenvalues, exactly); the rest go
 /// through the differentiable torch::linalg::eigvals. Discrete: every unstable
 /// sample goes through eigvals of I + dt A, except (nearly) defective ones whose

@@ -61,19 +61,21 @@ LossTerms stable_bc_loss(const PolicyFn& policy, const dynamics::Dynamics* dyn,
   TORCH_CHECK(dyn != nullptr, "stable_bc_loss: the Stable-BC forms need robot dynamics");
   const int64_t ny = state.size(1) - nx;
   const bool model_based = options.form == LossForm::kModelBased;
-  if (model_based && ny > 0 && dyn->ny_modelled() != ny)
+  // A static environment (goals, obstacles) takes no part in A.
+  const bool with_environment = model_based && ny > 0 && !dyn->static_environment();
+  if (with_environment && dyn->ny_modelled() != ny)
     throw InputError("model-based Stable-BC needs the environment dynamics g for the " +
                      std::to_string(ny) + " y columns; dynamics '" + dyn->name() +
                      "' does not model them (use the model-free stable_bc)");
 
   const auto closed = closed_loop_jacobian(policy, *dyn, state, nx,
-                                           /*include_environment=*/model_based && ny > 0,
+                                           /*include_environment=*/with_environment,
                                            /*create_graph=*/true, options.route);
   terms.mse = torch::mse_loss(closed.action, target);
   terms.total = terms.mse;
   torch::Tensor a;
   if (model_based) {
-    a = closed.jacobian;
+    a = closed.jacobian.narrow(2, 0, with_environment ? state.size(1) : nx);
   } else {
     a = closed.jacobian.narrow(2, 0, nx);
     if (ny > 0) {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "stablebc/loss/eigen_term.h"
+
 namespace stablebc::training {
 namespace {
 
@@ -62,6 +64,9 @@ StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::D
   r.discrete_stable_fraction = (radius < 1).to(torch::kFloat64).mean().item<double>();
   r.spectral_radius = quantiles(radius);
   r.a2_norm = quantiles(a2);
+  const auto term = loss::eigen_term(a1);
+  r.certified_rows = term.certified_samples;
+  r.eigvals_rows = term.eigvals_samples;
   return r;
 }
 
@@ -69,6 +74,9 @@ std::string report_table(const StabilityReport& r) {
   std::string t = fmt::format("rows: {}\nlocally stable rows, continuous (all Re eig(A1) < 0): {:.1f}%\n"
                               "locally stable rows, discrete (all |eig(I + {:g} A1)| < 1): {:.1f}%\n\n",
                               r.rows, 100.0 * r.stable_fraction, r.dt, 100.0 * r.discrete_stable_fraction);
+  t += fmt::format("the Stable-BC term on these rows: {} decided by a certificate, {} by a Schur form, {} through "
+                   "eigvals (differentiated)\n\n",
+                   r.certified_rows, r.rows - r.certified_rows - r.eigvals_rows, r.eigvals_rows);
   t += fmt::format("{:<18} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "quantity", "min", "p10",
                    "median", "p90", "max", "mean");
   auto row = [&](const char* name, const Quantiles& q) {
@@ -88,7 +96,8 @@ std::string report_json(const StabilityReport& r) {
                       {"dt", r.dt},
                       {"discrete_stable_fraction", r.discrete_stable_fraction},
                       {"spectral_radius_one_step", to_json(r.spectral_radius)},
-                      {"a2_frobenius_norm", to_json(r.a2_norm)}};
+                      {"a2_frobenius_norm", to_json(r.a2_norm)},
+                      {"stable_bc_term", {{"certified_rows", r.certified_rows}, {"eigvals_rows", r.eigvals_rows}}}};
   return j.dump(2) + "\n";
 }
 

@@ -25,6 +25,10 @@ struct StabilityReport {
   double discrete_stable_fraction = 0;  ///< rows where every |eig(I + dt A1)| < 1
   Quantiles spectral_radius;     ///< of max_i |eig_i(I + dt A1)| over rows
   Quantiles a2_norm;             ///< of ||A2||_F over rows (zeros when ny = 0)
+  /// What the Stable-BC term (continuous criterion) would do with these rows'
+  /// A1: decided by a certificate without eigenvalues, or sent to the
+  /// differentiable torch::linalg::eigvals (the rest: a Schur form only).
+  int64_t certified_rows = 0, eigvals_rows = 0;
 };
 
 StabilityReport stability_report(const loss::PolicyFn& policy, const dynamics::Dynamics& dyn,

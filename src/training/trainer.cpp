@@ -95,7 +95,7 @@ namespace {
 // What one epoch's steps add up (the means of an EpochRecord, before dividing).
 struct EpochSums {
   double total = 0, mse = 0, eig = 0, a2 = 0;
-  int64_t steps = 0, unstable = 0, skipped = 0;
+  int64_t steps = 0, unstable = 0, skipped = 0, eigvals = 0;
   // Each step's count of zeroed eigenvalue gradients, filled in by its backward pass.
   std::vector<std::shared_ptr<int64_t>> zeroed;
 };
@@ -150,17 +150,21 @@ EpochRecord epoch_record(const EpochSums& s, int64_t epoch, int64_t rows) {
   rec.a2 = s.a2 / steps;
   rec.unstable_fraction = static_cast<double>(s.unstable) / static_cast<double>(rows);
   rec.skipped_samples = s.skipped;
+  rec.eigvals_samples = s.eigvals;
   for (const auto& z : s.zeroed) rec.zeroed_gradients += *z;
   return rec;
 }
 
-// "[label] epoch   100/4000  loss ... unstable 3.1%  0m12s eta 7m40s"
+// "[label] epoch   100/4000  loss ... unstable 3.1% (eigvals 12)  0m12s eta 7m40s"
+// (eigvals: the epoch's samples whose A reached torch::linalg::eigvals; the rest
+// were decided by the certificates of loss/eigen_term.h)
 std::string progress_line(const EpochRecord& rec, const TrainerOptions& o, bool have_val, double per_epoch) {
   return fmt::format(
-      "[{}] epoch {:>5}/{}  loss {:.5g} (mse {:.5g} eig {:.4g} a2 {:.4g}){}  unstable {:.1f}%"
+      "[{}] epoch {:>5}/{}  loss {:.5g} (mse {:.5g} eig {:.4g} a2 {:.4g}){}  unstable {:.1f}%{}"
       "{}  {} eta {}\n",
       o.label, rec.epoch, o.epochs, rec.total, rec.mse, rec.eig, rec.a2,
       have_val ? fmt::format("  val {:.5g}", rec.val_mse) : "", 100.0 * rec.unstable_fraction,
+      o.loss.form == loss::LossForm::kBC ? "" : fmt::format(" (eigvals {})", rec.eigvals_samples),
       rec.skipped_samples + rec.zeroed_gradients > 0
           ? fmt::format("  guarded {}+{}", rec.skipped_samples, rec.zeroed_gradients)
           : "",
@@ -183,6 +187,7 @@ EpochSums run_epoch(models::Policy policy, const dynamics::Dynamics* dyn, const 
     sums.total += v[0], sums.mse += v[1], sums.eig += v[2], sums.a2 += v[3];
     sums.unstable += terms.eigen.unstable_samples;
     sums.skipped += terms.eigen.skipped_nonfinite + terms.eigen.skipped_defective;
+    sums.eigvals += terms.eigen.eigvals_samples;
     policy->zero_grad(/*set_to_none=*/true);  // backward then moves its gradients in
     terms.total.backward();
     sums.zeroed.push_back(terms.eigen.zeroed_gradients);

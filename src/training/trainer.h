@@ -39,6 +39,7 @@ struct EpochRecord {
   double val_mse = std::numeric_limits<double>::quiet_NaN();  ///< NaN without validation data
   double unstable_fraction = 0;      ///< samples with an eigenvalue of positive real part
   int64_t skipped_samples = 0;       ///< left out of the eigenvalue term (non-finite or defective A)
+  int64_t eigvals_samples = 0;       ///< samples of the epoch whose A went through torch::linalg::eigvals
   int64_t zeroed_gradients = 0;      ///< samples whose eigenvalue gradient was non-finite
   double seconds = 0;                ///< wall time since the start of training
 };

@@ -88,6 +88,39 @@ TEST(EigenTerm, SixBySixWithKnownEigenvalues) {
   EXPECT_TRUE(all_close(r.grad, expected, 1e-9));
 }
 
+// The plain term: every sample through the differentiable eigvals.
+Evaluated evaluate_plain(const torch::Tensor& a) {
+  auto leaf = a.detach().to(torch::kFloat64).clone().requires_grad_(true);
+  auto value = torch::relu(torch::real(torch::linalg::eigvals(leaf))).sum();
+  value.backward();
+  return {value.item<double>(), leaf.grad(), {}};
+}
+
+TEST(EigenTerm, CertificatesDecideWithoutEigenvaluesAndMatchThePlainTerm) {
+  // Beyond the Routh test's n <= 16 too: samples whose symmetric part is
+  // definite (either sign) and diagonally dominant ones are decided without
+  // eigenvalues; the rest go through eigvals. Value and gradient equal the
+  // plain term's (every sample through eigvals) to 1e-6 relative.
+  auto gen = models::make_generator(21);
+  for (int64_t n : {3, 7, 14, 32, 64}) {
+    SCOPED_TRACE(n);
+    const auto eye = torch::eye(n, torch::kFloat64);
+    const auto noise = [&](int64_t k, double s) { return s * torch::randn({k, n, n}, gen, torch::kFloat64) / std::sqrt(n); };
+    const auto stable = noise(6, 0.5) - 2.0 * eye;         // symmetric part about -2 I: certified
+    const auto unstable = noise(5, 0.5) + 2.0 * eye;       // about +2 I: every eigenvalue unstable, the trace
+    const auto dominant = -(static_cast<double>(n) + 1) * eye + torch::rand({3, n, n}, gen, torch::kFloat64);  // Gershgorin
+    const auto mixed = noise(4, 1.0) + torch::diag(torch::linspace(-3, 1, n, torch::kFloat64));
+    const auto a = torch::cat({stable, unstable, dominant, mixed});
+    const auto fast = evaluate(a);
+    const auto plain = evaluate_plain(a);
+    EXPECT_EQ(fast.term.certified_samples, 6 + 5 + 3);
+    EXPECT_EQ(fast.term.eigvals_samples, 4);
+    EXPECT_EQ(fast.term.unstable_samples, 5 + 4);
+    EXPECT_NEAR(fast.value, plain.value, 1e-6 * std::max(1.0, plain.value));
+    EXPECT_TRUE(all_close(fast.grad, plain.grad, 1e-6, 1e-6));
+  }
+}
+
 TEST(EigenTerm, FullyUnstableDefectiveMatricesUseTheTrace) {
   // Jordan blocks with an unstable eigenvalue: every eigenvalue is unstable, so
   // the term is tr(A) with gradient I, finite although A is defective.

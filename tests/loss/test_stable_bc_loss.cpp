@@ -3,6 +3,7 @@
 
 #include "stablebc/models/policy.h"
 #include "stablebc/common/error.h"
+#include "stablebc/dynamics/double_integrator.h"
 #include "stablebc/dynamics/single_integrator.h"
 #include "stablebc/loss/stable_bc_loss.h"
 #include "tests/support/test_support.h"
@@ -70,6 +71,31 @@ TEST(StableBcLoss, ModelBasedWithUnmodelledEnvironmentIsAnError) {
   opt.form = LossForm::kModelBased;
   EXPECT_THROW_WITH(stable_bc_loss(t.fn, &t.dyn, t.s, t.u, 2, opt), InputError,
                     "environment dynamics g");
+}
+
+TEST(StableBcLoss, DoubleIntegratorWithAStaticEnvironmentUsesTheRobotsBlock) {
+  // u = K (q, q_dot) + L y: A = [[0, I], [K_q, K_qd]] (y, a goal, holds still
+  // and takes no part); the term is sum ReLU(Re eig(A)) of that matrix.
+  const int64_t m = 3, ny = 2;
+  auto gen = models::make_generator(5);
+  const auto k = torch::randn({m, 2 * m}, gen, torch::kFloat64);
+  const auto l = torch::randn({m, ny}, gen, torch::kFloat64);
+  const PolicyFn fn = [&](const torch::Tensor& s) {
+    return s.narrow(1, 0, 2 * m).matmul(k.t()) + s.narrow(1, 2 * m, ny).matmul(l.t());
+  };
+  dynamics::DoubleIntegrator dyn(2 * m);
+  const auto s = torch::randn({4, 2 * m + ny}, gen, torch::kFloat64);
+  StableBcLossOptions opt;
+  opt.form = LossForm::kModelBased;
+  opt.lambda_eig = 1.0;
+  const auto terms = stable_bc_loss(fn, &dyn, s, torch::zeros({4, m}, torch::kFloat64), 2 * m, opt);
+  auto a = torch::zeros({2 * m, 2 * m}, torch::kFloat64);
+  a.narrow(0, 0, m).narrow(1, m, m).copy_(torch::eye(m, torch::kFloat64));
+  a.narrow(0, m, m).copy_(k);
+  const double expected = 4 * torch::relu(torch::real(torch::linalg::eigvals(a))).sum().item<double>();
+  ASSERT_GT(expected, 0);  // the seed gives an unstable A: the term is not trivially zero
+  EXPECT_NEAR(terms.eig.item<double>(), expected, 1e-9 * (1 + expected));
+  EXPECT_THROW_WITH(dynamics::DoubleIntegrator(5), InputError, "even");
 }
 
 TEST(StableBcLoss, MeanReductionScalesTheEigenvalueTerm) {
