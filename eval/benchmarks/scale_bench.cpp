@@ -73,6 +73,6 @@ void scale_args(benchmark::internal::Benchmark* b) {
           }
   b->ArgNames({"nx", "ny", "batch", "tanh", "form"});
 }
-BENCHMARK(scale_step)->Apply(scale_args)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(scale_step)->Apply(scale_args)->Unit(benchmark::kMillisecond);
 
 }  // namespace

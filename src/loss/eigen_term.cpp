@@ -22,6 +22,7 @@ namespace {
 struct SampleScreen {
   bool finite = true;
   bool certified = false;  // decided by a certificate, without its eigenvalues
+  bool direct = false;     // undecided, sent to eigvals unscreened (classified by its values)
   int64_t positive = 0;  // unstable eigenvalues (Re > 0, or |mu| beyond the radius)
   double gap = 0;        // smallest distance between two eigenvalues
   double scale = 1;      // 1 + largest |eig|
@@ -136,6 +137,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
   Eigen::EigenSolver<Eigen::MatrixXd> solver(static_cast<Eigen::Index>(n));
   Eigen::MatrixXd m(n, n), h(n, n);
   Eigen::LLT<Eigen::MatrixXd> llt(static_cast<Eigen::Index>(n));
+  std::vector<int64_t> undecided;
   for (int64_t b = 0; b < batch; ++b) {
     const double* mb = p + b * n * n;
     out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
@@ -160,6 +162,28 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
         continue;
       }
     }
+    undecided.push_back(b);
+  }
+  // The undecided samples: a Schur form each (about a third of what the
+  // differentiable eigvals costs) classifies them, so that only the mixed
+  // ones reach eigvals. When nearly all are mixed (a freshly initialised
+  // policy at robot sizes) that screen is pure overhead: beyond the paper's
+  // sizes, the first kProbe are screened, and if at least 3 in 4 of them are
+  // mixed the rest go to eigvals unscreened and are classified by the
+  // eigenvalues it returns (eigen_term). The paper's sizes (n <= 6: the
+  // intersection's 2, the quadrotor's 6) always screen, so that their runs
+  // reproduce bit for bit.
+  constexpr size_t kProbe = 16;
+  constexpr int64_t kAlwaysScreenUpTo = 6;
+  const bool may_skip = !c.discrete && n > kAlwaysScreenUpTo && undecided.size() > kProbe;
+  size_t mixed_in_probe = 0;
+  for (size_t k = 0; k < undecided.size(); ++k) {
+    const int64_t b = undecided[k];
+    if (may_skip && k == kProbe && 4 * mixed_in_probe >= 3 * kProbe) {
+      for (size_t r = k; r < undecided.size(); ++r) out[undecided[r]].direct = true;
+      break;
+    }
+    const double* mb = p + b * n * n;
     m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
     solver.compute(m, /*computeEigenvectors=*/false);
     if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample
@@ -168,6 +192,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
     }
     const auto& eig = solver.eigenvalues();
     out[b] = screen_eigenvalues(eig.data(), n, c);
+    mixed_in_probe += out[b].positive > 0 && out[b].positive < n;
   }
   return out;
 }
@@ -233,7 +258,33 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
   // unstable sample needs eigvals, except the (nearly) coincident real
   // eigenvalues of one sign, whose |mu| sum to |tr M|.
   std::vector<int64_t> mixed, by_trace;
-  const auto screened = screen(m, criterion);
+  auto screened = screen(m, criterion);
+  // Unscreened samples: eigvals first (with its graph), then classified by its values.
+  torch::Tensor direct_eig;
+  std::vector<int64_t> direct;
+  for (int64_t b = 0; b < batch; ++b)
+    if (screened[b].direct) direct.push_back(b);
+  if (!direct.empty()) {
+    auto idx = torch::from_blob(direct.data(), {static_cast<int64_t>(direct.size())}, torch::kLong).clone();
+    auto direct_m = m.index_select(0, idx);
+    if (direct_m.requires_grad()) {
+      auto zeroed = out.zeroed_gradients;
+      direct_m.register_hook(
+          [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
+    }
+    direct_eig = torch::linalg::eigvals(direct_m);
+    const auto values = direct_eig.detach().to(torch::kComplexDouble).contiguous();
+    const auto* e = reinterpret_cast<const std::complex<double>*>(values.data_ptr<c10::complex<double>>());
+    for (size_t k = 0; k < direct.size(); ++k) {
+      const bool finite = std::all_of(e + k * n, e + (k + 1) * n,
+                                      [](const std::complex<double>& z) { return std::isfinite(z.real()) && std::isfinite(z.imag()); });
+      auto& sample = screened[direct[k]];
+      sample = finite ? screen_eigenvalues(e + k * n, n, criterion) : SampleScreen{};
+      sample.finite = finite;
+      sample.direct = true;
+    }
+  }
+  std::vector<double> direct_weight(direct.size(), 0.0);  // 1: its eigenvalues count (a mixed sample)
   for (int64_t b = 0; b < batch; ++b) {
     const auto& s = screened[b];
     if (!s.finite) {
@@ -249,9 +300,12 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
     else if (discrete && defective && s.positive == n && s.one_sign && s.largest_imag < tol * s.scale)
       by_trace.push_back(b);
     else if (defective) ++out.skipped_defective;
+    else if (s.direct) direct_weight[static_cast<size_t>(std::lower_bound(direct.begin(), direct.end(), b) - direct.begin())] = 1.0;
     else mixed.push_back(b);
   }
-  if (mixed.empty() && by_trace.empty()) return out;
+  const bool direct_counts = std::any_of(direct_weight.begin(), direct_weight.end(), [](double w) { return w > 0; });
+  out.eigvals_samples = static_cast<int64_t>(direct.size());
+  if (mixed.empty() && by_trace.empty() && !direct_counts) return out;
 
   // Selects rows of `m`; a view when every sample is selected, so that the
   // backward hook below never lands on the caller's tensor.
@@ -273,11 +327,22 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
       mixed_m.register_hook(
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
-    out.eigvals_samples = static_cast<int64_t>(mixed.size());
+    out.eigvals_samples += static_cast<int64_t>(mixed.size());
     const auto eig = torch::linalg::eigvals(mixed_m);
     auto eig_part = discrete ? torch::relu(torch::abs(eig) - criterion.radius).sum()
                              : torch::relu(torch::real(eig)).sum();
     value = value.defined() ? value + eig_part : eig_part;
+  }
+  if (direct_counts) {
+    // Continuous only (the screen never skips for the discrete criterion).
+    // Only the counted rows (a product with a 0/1 weight would turn a
+    // non-finite row's NaN into the value).
+    std::vector<int64_t> counted;
+    for (size_t k = 0; k < direct_weight.size(); ++k)
+      if (direct_weight[k] > 0) counted.push_back(static_cast<int64_t>(k));
+    auto rows = torch::from_blob(counted.data(), {static_cast<int64_t>(counted.size())}, torch::kLong).clone();
+    auto direct_part = torch::relu(torch::real(direct_eig.index_select(0, rows))).sum();
+    value = value.defined() ? value + direct_part : direct_part;
   }
   if (options.reduction == Reduction::kMean) value = value / static_cast<double>(batch);
   out.value = value;

@@ -74,8 +74,8 @@ std::string report_table(const StabilityReport& r) {
   std::string t = fmt::format("rows: {}\nlocally stable rows, continuous (all Re eig(A1) < 0): {:.1f}%\n"
                               "locally stable rows, discrete (all |eig(I + {:g} A1)| < 1): {:.1f}%\n\n",
                               r.rows, 100.0 * r.stable_fraction, r.dt, 100.0 * r.discrete_stable_fraction);
-  t += fmt::format("the Stable-BC term on these rows: {} decided by a certificate, {} by a Schur form, {} through "
-                   "eigvals (differentiated)\n\n",
+  t += fmt::format("the Stable-BC term on these rows: {} decided by a certificate, {} by eigenvalues without gradient "
+                   "(closed form or Schur), {} through eigvals (differentiated)\n\n",
                    r.certified_rows, r.rows - r.certified_rows - r.eigvals_rows, r.eigvals_rows);
   t += fmt::format("{:<18} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}\n", "quantity", "min", "p10",
                    "median", "p90", "max", "mean");

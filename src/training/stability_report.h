@@ -27,7 +27,8 @@ struct StabilityReport {
   Quantiles a2_norm;             ///< of ||A2||_F over rows (zeros when ny = 0)
   /// What the Stable-BC term (continuous criterion) would do with these rows'
   /// A1: decided by a certificate without eigenvalues, or sent to the
-  /// differentiable torch::linalg::eigvals (the rest: a Schur form only).
+  /// differentiable torch::linalg::eigvals (the rest: eigenvalues without
+  /// gradient, in closed form for 2 x 2, else a Schur form).
   int64_t certified_rows = 0, eigvals_rows = 0;
 };
 

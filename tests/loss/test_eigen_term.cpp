@@ -6,6 +6,7 @@
 
 #include "stablebc/models/policy.h"
 #include "stablebc/loss/eigen_term.h"
+#include "stablebc/loss/hurwitz.h"
 #include "tests/support/test_support.h"
 
 namespace stablebc::loss {
@@ -118,6 +119,45 @@ TEST(EigenTerm, CertificatesDecideWithoutEigenvaluesAndMatchThePlainTerm) {
     EXPECT_EQ(fast.term.unstable_samples, 5 + 4);
     EXPECT_NEAR(fast.value, plain.value, 1e-6 * std::max(1.0, plain.value));
     EXPECT_TRUE(all_close(fast.grad, plain.grad, 1e-6, 1e-6));
+  }
+}
+
+TEST(EigenTerm, UnscreenedSamplesBeyondTheRouthSizesMatchThePlainTerm) {
+  // More than 16 undecided samples at n > 6 (beyond the paper's sizes), nearly all mixed: the Schur
+  // screen is skipped after its probe and eigvals classifies them; some
+  // stable and fully unstable ones that no certificate decides are among
+  // them. With few mixed ones the screen stays. Value and gradient equal the
+  // plain term's either way.
+  auto gen = models::make_generator(22);
+  for (int64_t n : {7, 14, 17, 32}) {
+    SCOPED_TRACE(n);
+    const auto noise = [&](int64_t k) { return torch::randn({k, n, n}, gen, torch::kFloat64) / std::sqrt(n); };
+    const auto diag = [&](double lo, double hi) { return torch::diag(torch::linspace(lo, hi, n, torch::kFloat64)); };
+    // Blocks [[r, 10], [-0.1, r]] (eigenvalues r +- i): stable (r < 0) or fully
+    // unstable (r > 0), yet no certificate decides them (discs of radius 10,
+    // an indefinite symmetric part).
+    const auto rotations = [&](double r) {
+      auto a = torch::zeros({n, n}, torch::kFloat64);
+      for (int64_t i = 0; i + 1 < n; i += 2) {
+        a[i][i] = r, a[i + 1][i + 1] = r, a[i][i + 1] = 10.0, a[i + 1][i] = -0.1;
+      }
+      if (n % 2 == 1) a[n - 1][n - 1] = r;
+      return a.unsqueeze(0);
+    };
+    const auto stable = rotations(-0.5), unstable = rotations(0.5);
+    const auto mostly_mixed = torch::cat({noise(30) + diag(-3, 1), stable, unstable});
+    const auto mostly_stable = torch::cat({stable.expand({30, n, n}), noise(3) + diag(-3, 1)});
+    // Up to n = 16 the Routh test certifies the stable blocks.
+    const bool routh = n <= kMaxHurwitzOrder;
+    for (const auto& a : {mostly_mixed, mostly_stable}) {
+      const auto fast = evaluate(a);
+      const auto plain = evaluate_plain(a);
+      EXPECT_EQ(fast.term.certified_samples, !routh ? 0 : a.size(0) == 32 ? 1 : 30);
+      EXPECT_NEAR(fast.value, plain.value, 1e-6 * std::max(1.0, plain.value));
+      EXPECT_TRUE(all_close(fast.grad, plain.grad, 1e-6, 1e-6));
+    }
+    EXPECT_EQ(evaluate(mostly_mixed).term.eigvals_samples, routh ? 31 : 32);  // 16 probed (all mixed), the rest unscreened
+    EXPECT_EQ(evaluate(mostly_stable).term.eigvals_samples, 3);                    // screened: only the mixed
   }
 }
 
