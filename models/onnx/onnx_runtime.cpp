@@ -95,7 +95,15 @@ OnnxRuntimeSession::OnnxRuntimeSession(const std::string& onnx_path, int64_t sta
   }
   fd_ = sv[0];
   pid_ = pid;
-  // The hello line.
+  try {
+    read_hello();
+  } catch (...) {
+    shutdown();  // the destructor does not run for a constructor that throws
+    throw;
+  }
+}
+
+void OnnxRuntimeSession::read_hello() {
   std::string line;
   char c = 0;
   while (true) {
@@ -115,8 +123,11 @@ OnnxRuntimeSession::OnnxRuntimeSession(const std::string& onnx_path, int64_t sta
   }
 }
 
-OnnxRuntimeSession::~OnnxRuntimeSession() {
+OnnxRuntimeSession::~OnnxRuntimeSession() { shutdown(); }
+
+void OnnxRuntimeSession::shutdown() noexcept {
   if (fd_ >= 0) ::close(fd_);  // the server sees the end of its input and exits
+  fd_ = -1;
   if (pid_ > 0) {
     int status = 0;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -129,15 +140,22 @@ OnnxRuntimeSession::~OnnxRuntimeSession() {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   }
+  pid_ = -1;
   if (!log_.empty()) std::remove(log_.c_str());
+  log_.clear();
 }
 
 void OnnxRuntimeSession::fail(const std::string& what) {
   // Give node a moment to finish writing its reason.
   if (pid_ > 0) {
     int status = 0;
-    for (int i = 0; i < 200 && ::waitpid(pid_, &status, WNOHANG) == 0; ++i)
+    for (int i = 0; i < 200; ++i) {
+      if (::waitpid(pid_, &status, WNOHANG) != 0) {
+        pid_ = -1;  // reaped (or gone): nothing left to wait for
+        break;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   const std::string reason = last_lines(log_);
   throw InputError(fmt::format("{}: ONNX Runtime: {}{}", model_, what, reason.empty() ? "" : ": " + reason));
@@ -189,7 +207,12 @@ class OnnxBackend final : public PolicyBackend {
   explicit OnnxBackend(const ExportedPolicy& policy)
       : file_(unique_temporary("policy") + ".onnx"), registered_(file_), nu_(policy.info().nu) {
     export_onnx(policy, file_);
-    session_ = std::make_unique<OnnxRuntimeSession>(file_, policy.info().nx + policy.info().ny, policy.info().nu);
+    try {
+      session_ = std::make_unique<OnnxRuntimeSession>(file_, policy.info().nx + policy.info().ny, policy.info().nu);
+    } catch (...) {
+      std::remove(file_.c_str());
+      throw;
+    }
   }
   ~OnnxBackend() override {
     session_.reset();

@@ -38,6 +38,8 @@ class OnnxRuntimeSession {
 
  private:
   [[noreturn]] void fail(const std::string& what);
+  void read_hello();
+  void shutdown() noexcept;  ///< closes the socket, waits for node (kills it after 5 s), removes the log
   void send_all(const void* p, size_t n);
   void receive_all(void* p, size_t n, int timeout_ms);
 
