@@ -103,8 +103,8 @@ for name, r in lat.items():
 lines += ["", f"The loop: examples/deploy_policy, {ticks:,} ticks at 1 kHz on absolute `clock_nanosleep` deadlines, "
           "the trained intersection policy (runtime, double) inferred at every tick, pinned to core 1; "
           "stress-ng on core 0 (stress) or on both cores (stress-both).", "",
-          "| load | scheduling | inference p99 us | inference max us | lateness p99 us | lateness p99.9 us | worst lateness us | missed deadlines |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| load | scheduling | inference p99 us | inference max us | lateness p99 us | lateness p99.9 us | worst lateness us | late ticks | missed deadlines |",
+          "|---|---|---|---|---|---|---|---|---|"]
 names = {"other": "SCHED_OTHER", "fifo": "SCHED_FIFO 80 + mlockall",
          "fifo-spin": "SCHED_FIFO 80 + mlockall, spin the last 100 us",
          "fifo-busy": "SCHED_FIFO 80 + mlockall, spin 990 us, RT throttling off"}
@@ -116,7 +116,10 @@ for load in ("alone", "stress", "stress-both"):
         r = json.load(open(p))
         s = names[sched]
         i, l = r["inference_us"], r["lateness_us"]
-        lines.append(f"| {load} | {s} | {i['p99']:.2f} | {i['max']:.1f} | {l['p99']:.1f} | {l['p999']:.1f} | {l['max']:.1f} | {r['missed_deadlines']} |")
+        # Records before late_ticks existed counted late ticks as missed_deadlines.
+        late = r.get("late_ticks", r["missed_deadlines"])
+        missed = r["missed_deadlines"] if "late_ticks" in r else "not counted"
+        lines.append(f"| {load} | {s} | {i['p99']:.2f} | {i['max']:.1f} | {l['p99']:.1f} | {l['p999']:.1f} | {l['max']:.1f} | {late} | {missed} |")
 tmp = f"{out}/deadlines.md.tmp"
 open(tmp, "w").write("\n".join(lines) + "\n")
 os.replace(tmp, f"{out}/deadlines.md")

@@ -16,9 +16,10 @@
 // --mlock: mlockall; --cpu: pin to core K; --spin-us: sleep until W us before
 // each deadline and spin from there (a wake-up from sleep costs tens of us on
 // a virtual machine); the timer slack is always 1 ns. It reports the inference's
-// latency, the ticks' lateness (wake-up after the deadline), missed deadlines
-// (a tick whose work ended after the next tick's deadline) and the plant's
-// distance to its goals.
+// latency, the ticks' lateness (wake-up after the deadline), late ticks (work
+// that ended after the next tick's deadline), missed deadlines (every
+// deadline such a tick overran; the loop skips them rather than bursting) and
+// the plant's distance to its goals.
 #include <errno.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -111,7 +112,7 @@ Options parse(int argc, char** argv) {
     }
   }
   if (o.ticks < 1) usage("--ticks must be at least 1");
-  if (!(o.rate_hz > 0 && o.rate_hz <= 100000)) usage("--rate-hz must be in (0, 100000]");
+  if (!(o.rate_hz >= 1 && o.rate_hz <= 100000)) usage("--rate-hz must be in [1, 100000]");
   if (!(o.policy_hz > 0 && o.policy_hz <= o.rate_hz)) usage("--policy-hz must be in (0, --rate-hz]");
   if (!(o.spin_us >= 0 && o.spin_us < 1e6 / o.rate_hz)) usage("--spin-us must be in [0, the period)");
   const double ratio = o.rate_hz / o.policy_hz;
@@ -185,7 +186,7 @@ int main(int argc, char** argv) {
   const long episode_ticks = std::lround(kEpisodeSeconds * o.rate_hz);
   std::vector<double> final_distance;
   final_distance.reserve(static_cast<size_t>(o.ticks / episode_ticks + 2));
-  long missed = 0, overruns = 0, warnings = 0;
+  long late = 0, missed = 0, overruns = 0, warnings = 0;
   const int64_t start = now_ns() + 10 * period_ns;
   int64_t deadline = start;
   for (long k = 0; k < o.ticks; ++k) {
@@ -222,9 +223,13 @@ int main(int argc, char** argv) {
 
     deadline += period_ns;
     const int64_t done = now_ns();
-    if (done > deadline) {  // this tick's work ended after the next deadline
-      ++missed;
-      while (deadline < done) deadline += period_ns;  // skip, do not burst
+    if (done > deadline) {  // this tick's work ended after the next deadline: a late tick
+      ++late;
+      // Every deadline it overran is missed; skip them (do not burst).
+      while (deadline < done) {
+        deadline += period_ns;
+        ++missed;
+      }
     }
   }
   final_distance.push_back(std::hypot(state[2] - state[0], state[3] - state[1]));
@@ -241,8 +246,9 @@ int main(int argc, char** argv) {
               infer_us.size(), percentile(infer_us, 0.5), percentile(infer_us, 0.99), percentile(infer_us, 0.999),
               *std::max_element(infer_us.begin(), infer_us.end()), overruns);
   const double worst_late = *std::max_element(late_us.begin(), late_us.end());
-  std::printf("ticks: lateness median %.1f us, p99 %.1f us, p99.9 %.1f us, worst %.1f us; %ld missed deadlines\n",
-              percentile(late_us, 0.5), percentile(late_us, 0.99), percentile(late_us, 0.999), worst_late, missed);
+  std::printf("ticks: lateness median %.1f us, p99 %.1f us, p99.9 %.1f us, worst %.1f us; %ld late ticks, %ld missed "
+              "deadlines\n",
+              percentile(late_us, 0.5), percentile(late_us, 0.99), percentile(late_us, 0.999), worst_late, late, missed);
   std::printf("plant: %zu episodes, mean distance to goal after %.0f s %.3f m\n", final_distance.size(),
               kEpisodeSeconds, mean_distance);
   if (!o.json.empty()) {
@@ -257,12 +263,12 @@ int main(int argc, char** argv) {
                  "\"mlockall\": %s, \"cpu\": %d, \"spin_us\": %.17g, \"elapsed_s\": %.6f,\n"
                  " \"inference_us\": {\"calls\": %zu, \"p50\": %.4f, \"p99\": %.4f, \"p999\": %.4f, \"max\": %.4f},\n"
                  " \"lateness_us\": {\"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f},\n"
-                 " \"missed_deadlines\": %ld, \"overruns\": %ld, \"mean_final_distance_m\": %.6f}\n",
+                 " \"late_ticks\": %ld, \"missed_deadlines\": %ld, \"overruns\": %ld, \"mean_final_distance_m\": %.6f}\n",
                  o.policy.c_str(), o.ticks, o.rate_hz, o.policy_hz, sched, o.mlock ? "true" : "false", o.cpu,
                  o.spin_us, elapsed_s, infer_us.size(), percentile(infer_us, 0.5), percentile(infer_us, 0.99),
                  percentile(infer_us, 0.999), *std::max_element(infer_us.begin(), infer_us.end()),
-                 percentile(late_us, 0.5), percentile(late_us, 0.99), percentile(late_us, 0.999), worst_late, missed,
-                 overruns, mean_distance);
+                 percentile(late_us, 0.5), percentile(late_us, 0.99), percentile(late_us, 0.999), worst_late, late,
+                 missed, overruns, mean_distance);
     if (std::fclose(f) != 0 || std::rename(tmp.c_str(), o.json.c_str()) != 0) {
       std::fprintf(stderr, "deploy_policy: cannot write %s: %s\n", o.json.c_str(), std::strerror(errno));
       return 1;

@@ -72,12 +72,20 @@ OnnxRuntimeSession::OnnxRuntimeSession(const std::string& onnx_path, int64_t sta
   int sv[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
     throw InputError(std::string("socketpair: ") + std::strerror(errno));
-  log_ = unique_temporary("onnxruntime.log");
+  // node's stderr: a file of our own (mkstemp: created exclusively), read for its reason on a failure.
+  std::string log_template = (fs::temp_directory_path() / "stablebc-onnxruntime-XXXXXX").string();
+  const int log_fd = ::mkstemp(log_template.data());
+  if (log_fd < 0) {
+    ::close(sv[0]);
+    ::close(sv[1]);
+    throw InputError(std::string("cannot create a temporary file for ONNX Runtime's messages: ") + std::strerror(errno));
+  }
+  log_ = log_template;
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   posix_spawn_file_actions_adddup2(&files, sv[1], STDIN_FILENO);
   posix_spawn_file_actions_adddup2(&files, sv[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addopen(&files, STDERR_FILENO, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_adddup2(&files, log_fd, STDERR_FILENO);
   std::string node = "node";
   std::string columns = std::to_string(state_size_);
   std::vector<char*> argv = {node.data(), const_cast<char*>(server.c_str()), const_cast<char*>(model_.c_str()),
@@ -86,6 +94,7 @@ OnnxRuntimeSession::OnnxRuntimeSession(const std::string& onnx_path, int64_t sta
   const int err = ::posix_spawnp(&pid, "node", &files, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&files);
   ::close(sv[1]);
+  ::close(log_fd);
   if (err != 0) {
     ::close(sv[0]);
     std::remove(log_.c_str());
@@ -146,7 +155,10 @@ void OnnxRuntimeSession::shutdown() noexcept {
 }
 
 void OnnxRuntimeSession::fail(const std::string& what) {
-  // Give node a moment to finish writing its reason.
+  // Close our end (a healthy server then exits too) and give node a moment to
+  // finish writing its reason; the session is unusable from here on.
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
   if (pid_ > 0) {
     int status = 0;
     for (int i = 0; i < 200; ++i) {
@@ -158,6 +170,7 @@ void OnnxRuntimeSession::fail(const std::string& what) {
     }
   }
   const std::string reason = last_lines(log_);
+  shutdown();
   throw InputError(fmt::format("{}: ONNX Runtime: {}{}", model_, what, reason.empty() ? "" : ": " + reason));
 }
 
@@ -188,6 +201,7 @@ void OnnxRuntimeSession::receive_all(void* p, size_t n, int timeout_ms) {
 }
 
 std::vector<float> OnnxRuntimeSession::run(const float* states, int64_t rows) {
+  if (fd_ < 0) throw InputError(model_ + ": ONNX Runtime: the session ended after an earlier error");
   const uint32_t header[2] = {static_cast<uint32_t>(rows), static_cast<uint32_t>(state_size_)};
   send_all(header, sizeof header);
   send_all(states, static_cast<size_t>(rows * state_size_) * sizeof(float));

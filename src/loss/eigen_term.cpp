@@ -124,7 +124,7 @@ Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::LL
 }
 
 // `m` holds the matrices whose eigenvalues are classified (A, or I + dt A).
-std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) {
+std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c, bool allow_unscreened = true) {
   torch::NoGradGuard no_grad;
   const int64_t batch = m_in.size(0), n = m_in.size(1);
   auto md = m_in.detach().to(torch::kFloat64).contiguous();
@@ -175,7 +175,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c) 
   // reproduce bit for bit.
   constexpr size_t kProbe = 16;
   constexpr int64_t kAlwaysScreenUpTo = 6;
-  const bool may_skip = !c.discrete && n > kAlwaysScreenUpTo && undecided.size() > kProbe;
+  const bool may_skip = allow_unscreened && !c.discrete && n > kAlwaysScreenUpTo && undecided.size() > kProbe;
   size_t mixed_in_probe = 0;
   for (size_t k = 0; k < undecided.size(); ++k) {
     const int64_t b = undecided[k];
@@ -272,7 +272,16 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
       direct_m.register_hook(
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
-    direct_eig = torch::linalg::eigvals(direct_m);
+    try {
+      direct_eig = torch::linalg::eigvals(direct_m);
+    } catch (const c10::Error&) {
+      // LAPACK did not converge on one of them: screen them all after all
+      // (Eigen's QR marks the one that fails as non-finite, as before).
+      direct.clear();
+      screened = screen(m, criterion, /*allow_unscreened=*/false);
+    }
+  }
+  if (!direct.empty()) {
     const auto values = direct_eig.detach().to(torch::kComplexDouble).contiguous();
     const auto* e = reinterpret_cast<const std::complex<double>*>(values.data_ptr<c10::complex<double>>());
     for (size_t k = 0; k < direct.size(); ++k) {
