@@ -2,17 +2,7 @@
 # and inspect read them with --x/--y/--u and --filter; the run's config.json
 # records the file's metadata; collect --format robomimic writes one that
 # trains as it is; a bad file is one line naming the file and the dataset.
-file(REMOVE_RECURSE ${WORK})
-file(MAKE_DIRECTORY ${WORK})
-function(run expect_rc)
-  execute_process(COMMAND ${STABLEBC} ${ARGN} WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc
-                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL expect_rc)
-    message(FATAL_ERROR "stablebc ${ARGN}: expected exit ${expect_rc}, got ${rc}\n${out}\n${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_work_folder.cmake)
 execute_process(COMMAND ${PYTHON} ${SOURCE}/tests/sources/make_hdf5_fixtures.py ${WORK} RESULT_VARIABLE rc
                 OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

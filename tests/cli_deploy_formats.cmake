@@ -2,17 +2,7 @@
 # and runtime weights beside policy.pt; export picks the form from --out's
 # extension or --format; eval --runtime gives the same scores through
 # TorchScript, the runtime and ONNX Runtime; bad input is one line.
-file(REMOVE_RECURSE ${WORK})
-file(MAKE_DIRECTORY ${WORK})
-function(run expect_rc)
-  execute_process(COMMAND ${STABLEBC} ${ARGN} WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc
-                  OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL expect_rc)
-    message(FATAL_ERROR "stablebc ${ARGN}: expected exit ${expect_rc}, got ${rc}\n${out}\n${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-  set(err "${err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_work_folder.cmake)
 function(expect text pattern)
   if(NOT text MATCHES "${pattern}")
     message(FATAL_ERROR "expected '${pattern}' in:\n${text}")
