@@ -140,6 +140,7 @@ stablebc_add_library(tasks
     src/envs/air_hockey_table.cpp
     src/envs/air_hockey_camera.cpp
     src/envs/air_hockey_game.cpp
+    src/envs/mujoco_text.cpp
     src/vision/puck_tracker.cpp
     src/experts/intersection_expert.cpp
     src/experts/mppi.cpp
@@ -152,6 +153,7 @@ stablebc_add_library(tasks
     src/tasks/quadrotor_flights.cpp
     src/tasks/quadrotor_task.cpp
     src/tasks/quadrotor_dart.cpp
+    src/tasks/dart_rounds.cpp
     src/tasks/visual_task.cpp
     src/tasks/air_hockey_task.cpp
     src/stats/summary.cpp
@@ -181,10 +183,11 @@ stablebc_add_library(runner
     src/runner/profile.cpp
     src/runner/run_eta.cpp
     src/runner/code_version.cpp
-    src/runner/blas_kernels.cpp)
+    src/runner/blas_kernels.cpp
+    src/runner/task_data_file.cpp)
 target_link_libraries(stablebc_runner
   PUBLIC stablebc_tasks
-  PRIVATE fmt::fmt Threads::Threads ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  PRIVATE stablebc_sources fmt::fmt Threads::Threads ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 # The commit the library is built from, refreshed at every build: run records name it.
 add_custom_target(stablebc_commit
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${PROJECT_BINARY_DIR}/generated/stablebc_commit.h

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stablebc/datasets/csv_format.h"
-#include "stablebc/sources/data_source.h"
+#include "stablebc/runner/task_data_file.h"
 #include "src/cli/cli_support.h"
 #include "src/cli/commands.h"
 #include "stablebc/common/error.h"
@@ -29,12 +29,7 @@ struct CollectArgs {
 // The demonstrations as a robomimic file: the task's observation keys, its
 // dimensions and the collection's settings as env_args.
 void save_robomimic(const tasks::Task& task, const CollectArgs& a, const datasets::Dataset& data) {
-  sources::RobomimicNames names;
-  names.x_key = task.info().x_name;
-  names.y_key = task.info().y_name;
-  names.env_name = task.name();
-  nlohmann::ordered_json kwargs = {{"task", task.name()}, {"nx", task.nx()}, {"ny", task.ny()}, {"nu", task.nu()},
-                                   {"seed", a.seed}, {"data_unit", task.data_unit()}};
+  nlohmann::ordered_json kwargs = {{"seed", a.seed}};
   if (task.subject_recordings()) {
     kwargs["player"] = std::max<int64_t>(a.player, 1);
     kwargs["seconds"] = a.seconds > 0 ? a.seconds : task.subject_recordings()->recording_amount();
@@ -42,8 +37,7 @@ void save_robomimic(const tasks::Task& task, const CollectArgs& a, const dataset
     kwargs["demos"] = a.demos;
   }
   kwargs["written_by"] = "stablebc collect " STABLEBC_VERSION;
-  names.env_kwargs_json = kwargs.dump();
-  sources::save_robomimic(data, names, a.out);
+  experiments::save_task_data(task, data, a.out, kwargs.dump());
 }
 
 void run_collect(const CollectArgs& a) {

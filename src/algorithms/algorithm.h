@@ -24,8 +24,17 @@ enum class DataSource {
   kOwnRounds,       ///< rounds the algorithm collects itself with the expert (DART); the task must offer them
 };
 
+/// What a data transform needs to know of the task: the known robot dynamics
+/// are x(t+1) = x(t) + step * u, and a robot state perturbation of
+/// state_noise is small on the task's scale (CCIL's, the state-noise control's).
+struct DataContext {
+  double step = 1.0;
+  double state_noise = 0.2;
+};
+
 /// The demonstrations turned into the training data (e.g. CCIL's augmentation).
-using DataTransform = std::function<datasets::Dataset(const datasets::Dataset& demos, uint64_t seed)>;
+using DataTransform =
+    std::function<datasets::Dataset(const datasets::Dataset& demos, uint64_t seed, const DataContext& context)>;
 
 struct Algorithm {
   std::string name;         ///< on the command line and in record paths, e.g. "ccil_stable_bc"
@@ -47,7 +56,8 @@ struct Algorithm {
   /// Applies the loss and the name to a task's training settings.
   void configure(training::TrainRunConfig& config) const;
   /// The training data made from `demos` (the demonstrations themselves without a transform).
-  datasets::Dataset training_data(const datasets::Dataset& demos, uint64_t seed) const;
+  datasets::Dataset training_data(const datasets::Dataset& demos, uint64_t seed,
+                                  const DataContext& context = {}) const;
 };
 
 /// Every registered algorithm, in the order of tables and figures.

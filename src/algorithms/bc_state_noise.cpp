@@ -13,10 +13,9 @@ namespace stablebc::algorithms {
 namespace {
 
 // The same copies and noise as CCIL's augmentation, so that only the labels differ.
-datasets::Dataset with_state_noise(const datasets::Dataset& demos, uint64_t seed) {
-  const augment::CcilOptions like_ccil;
-  const int64_t copies = like_ccil.copies;
-  const double noise_std = like_ccil.noise_std;
+datasets::Dataset with_state_noise(const datasets::Dataset& demos, uint64_t seed, const DataContext& context) {
+  const int64_t copies = augment::CcilOptions{}.copies;
+  const double noise_std = context.state_noise;
   auto rng = make_rng(seed);
   datasets::Dataset out = demos;
   const int64_t n = demos.size(), nx = demos.nx();

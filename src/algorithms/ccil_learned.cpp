@@ -10,7 +10,7 @@ Algorithm ccil_learned() {
   a.name = "ccil_learned";
   a.label = "CCIL (learned dynamics)";
   a.description = "BC on CCIL's corrective labels from a learned dynamics model";
-  a.transform = [](const datasets::Dataset& demos, uint64_t seed) {
+  a.transform = [](const datasets::Dataset& demos, uint64_t seed, const DataContext&) {
     return augment::ccil_learned_augment(demos, augment::LearnedCcilOptions{}, seed);
   };
   a.compared_with = {"bc", "stable_bc", "ccil"};

@@ -55,8 +55,9 @@ void Algorithm::configure(training::TrainRunConfig& c) const {
   if (adjust) adjust(c);
 }
 
-datasets::Dataset Algorithm::training_data(const datasets::Dataset& demos, uint64_t seed) const {
-  return transform ? transform(demos, derive_seed(seed, SeedPurpose::kDataTransform)) : demos;
+datasets::Dataset Algorithm::training_data(const datasets::Dataset& demos, uint64_t seed,
+                                           const DataContext& context) const {
+  return transform ? transform(demos, derive_seed(seed, SeedPurpose::kDataTransform), context) : demos;
 }
 
 }  // namespace stablebc::algorithms

@@ -19,7 +19,7 @@ datasets::Dataset ccil_augment(const datasets::Dataset& demos, const CcilOptions
     for (int64_t i = 0; i < n * nx; ++i) p[i] = o.noise_std * standard_normal(rng);
     datasets::Dataset copy = demos;
     copy.x = demos.x + noise;
-    copy.u = demos.u - noise;  // (x + u) - (x + noise)
+    copy.u = demos.u - noise / o.step;  // u + (x - x') / step
     out = datasets::concat(out, copy);
   }
   return out;

@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <vector>
 
 #include "stablebc/common/error.h"
+#include "stablebc/envs/mujoco_text.h"
 
 namespace stablebc::envs {
 
@@ -77,19 +77,7 @@ AirHockeyTable::AirHockeyTable(AirHockeyTableConfig config) : c_(config), mj_(st
   if (!(c_.far_x > c_.near_x && c_.half_width > 0 && c_.paddle_min_x < c_.paddle_max_x &&
         c_.paddle_max_abs_y + c_.paddle_radius <= c_.half_width && c_.timestep > 0 && c_.control_hz > 0))
     throw InputError("air hockey table: inconsistent geometry or rates in the table config");
-  const std::string xml = mjcf(c_);
-  // MuJoCo 2.2 loads XML from a file name; a virtual file system holds the text.
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  const char* name = "air_hockey_table.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0)
-    throw InputError("air hockey table: MuJoCo could not allocate the model file");
-  const int index = mj_findFileVFS(vfs.get(), name);
-  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
-  char error[1000] = "";
-  mj_->model = mj_loadXML(name, vfs.get(), error, sizeof(error));
-  mj_deleteVFS(vfs.get());
-  if (!mj_->model) throw InputError(std::string("air hockey table: MuJoCo rejected the model: ") + error);
+  mj_->model = load_mjcf_text("air hockey table", mjcf(c_));
   mj_->data = mj_makeData(mj_->model);
   auto geom = [&](const char* n) { return mj_name2id(mj_->model, mjOBJ_GEOM, n); };
   mj_->puck_geom = geom("puck");

@@ -14,6 +14,7 @@
 #include "stablebc/common/folder_lock.h"
 #include "stablebc/common/seed.h"
 #include "stablebc/datasets/csv_format.h"
+#include "stablebc/runner/task_data_file.h"
 #include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/grid_run.h"
 #include "stablebc/runner/reproduce.h"
@@ -71,11 +72,12 @@ class NestedPool final : public DataPlan {
     RunData d;
     d.seed = derive_seed(seed_, own_ ? SeedPurpose::kOwnRounds : SeedPurpose::kNestedPool,
                          {static_cast<uint64_t>(key.rep)});
-    const std::string path = ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}.csv", name_, key.rep));
+    const std::string path =
+        ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}{}", name_, key.rep, pool_extension(task_)));
     const auto held = store.hold(path);
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
-    if (fs::exists(path)) pool = datasets::load_csv(path, task_.csv_options());
+    if (fs::exists(path)) pool = load_task_data(task_, path);
     if (!pool.x.defined() || pool.num_episodes() < key.amount) {
       store.log(fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name_,
                             key.rep, rounds_.back(), key.id()));
@@ -83,7 +85,7 @@ class NestedPool final : public DataPlan {
                         rounds_, d.seed, ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}_work", name_, key.rep)),
                         learner_epochs_, nullptr)
                   : task_.collect(rounds_.back(), d.seed, nullptr);
-      datasets::save_csv(pool, path);
+      save_task_data(task_, pool, path);
       store.log(fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start)));
     }
     d.demos = datasets::first_episodes(pool, key.amount);

@@ -1,5 +1,7 @@
 #include "stablebc/runner/grid_run.h"
 
+#include "stablebc/models/runtime_export.h"
+
 #include <fmt/format.h>
 #include <torch/types.h>
 
@@ -134,6 +136,7 @@ RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store) 
 
   const auto eval_start = Clock::now();
   models::ExportedPolicy policy(trained.policy_path);
+  if (task.info().eval_backend == "runtime") policy.set_backend(models::runtime_backend(policy));
   for (int test : task.test_cases()) {
     tasks::EvalOptions eo;
     eo.test_case = test;

@@ -64,7 +64,7 @@ training::TrainRunConfig Task::train_config(const std::string& name) const {
 
 datasets::Dataset Task::training_data(const std::string& name, const datasets::Dataset& demos,
                                       uint64_t seed) const {
-  return algorithm(name).training_data(demos, seed);
+  return algorithm(name).training_data(demos, seed, info_.data_context);
 }
 
 datasets::CsvLoadOptions Task::csv_options() const {

@@ -81,6 +81,13 @@ struct TaskInfo {
   /// reference data folder (method,test_case,demos,cost); empty: none.
   std::string paper_curve;
   RunCost cost;  ///< one run's cost, for planning
+  /// How the experiment runner stores the expert pool: "csv" or "robomimic" (HDF5).
+  std::string pool_format = "csv";
+  /// The backend the experiment runner evaluates policies through: "torchscript"
+  /// or "runtime" (the allocation-free runtime of the control loops).
+  std::string eval_backend = "torchscript";
+  /// The known dynamics' step and a small state perturbation, for data transforms (CCIL).
+  algorithms::DataContext data_context;
   /// What x and y are, as observation keys of a robomimic file (collect --format robomimic).
   std::string x_name = "robot_state", y_name = "env_state";
 };
