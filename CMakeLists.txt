@@ -141,10 +141,12 @@ stablebc_add_library(tasks
     src/envs/air_hockey_camera.cpp
     src/envs/air_hockey_game.cpp
     src/envs/mujoco_text.cpp
+    src/envs/arm.cpp
     src/vision/puck_tracker.cpp
     src/experts/intersection_expert.cpp
     src/experts/mppi.cpp
     src/experts/air_hockey_player.cpp
+    src/experts/arm_expert.cpp
     src/augment/ccil.cpp
     src/augment/ccil_learned.cpp
     ${STABLEBC_ALGORITHM_SOURCES}
@@ -156,6 +158,7 @@ stablebc_add_library(tasks
     src/tasks/dart_rounds.cpp
     src/tasks/visual_task.cpp
     src/tasks/air_hockey_task.cpp
+    src/tasks/arm_task.cpp
     src/stats/summary.cpp
     src/stats/rm_anova.cpp
     src/plot/gnuplot.cpp)

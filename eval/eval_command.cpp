@@ -84,7 +84,8 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::Range(1, 10));
   cmd->add_option("--test-case", a->eval.test_case,
                   "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, "
-                  "2 direction changes, 3 hits from the demonstrations' launches)")
+                  "2 direction changes, 3 hits from the demonstrations' launches; arm, arm_acceleration: 1 as trained, "
+                  "2 unseen starts, 3 a push, 4 unseen goals and obstacles)")
       ->capture_default_str();
   a->eval.rollouts = 0;
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")

@@ -40,6 +40,12 @@ struct ReproduceArgs {
   experiments::ReproduceOptions options;
 };
 
+std::vector<std::string> profile_names() {
+  std::vector<std::string> names;
+  for (const auto& p : experiments::profiles()) names.push_back(p.name);
+  return names;
+}
+
 // --all: every task's grid of a profile.
 void run_all(const ReproduceArgs& a) {
   for (const char* flag : {"--task", "--reps"})
@@ -49,7 +55,8 @@ void run_all(const ReproduceArgs& a) {
     throw UsageError("--all runs the profile's grids; --config, --demos, --algs, --set, --only and --emit-jobs "
                      "are for one task");
   experiments::AllOptions o;
-  o.out_dir = a.out.empty() ? "results/paper" : a.out;
+  // The paper's profiles share results/paper (quick is a subset of paper's runs); others have their own.
+  o.out_dir = !a.out.empty() ? a.out : a.profile == "quick" ? "results/paper" : "results/" + a.profile;
   o.jobs = a.options.jobs;
   o.seed = a.options.seed;
   o.plan_only = a.plan;
@@ -153,11 +160,13 @@ void add_reproduce_command(CLI::App& app) {
                                         "reference) or without_replacement")
                             ->check(CLI::IsMember({"with_replacement", "without_replacement"}))
                             ->capture_default_str();
-  cmd->add_flag("--all", a->all, "Every task's grid of --profile, into --out/<task> (default out: results/paper)");
+  cmd->add_flag("--all", a->all,
+                "Every task's grid of --profile, into --out/<task> (default out: results/paper for quick and paper, "
+                "else results/<profile>)");
   f["--profile"] = cmd->add_option("--profile", a->profile,
-                                   "With --all: quick (a subset of the paper's runs, ~30 min on 2 cores) or paper "
-                                   "(the full grid)")
-                       ->check(CLI::IsMember({"quick", "paper"}))->capture_default_str();
+                                   "With --all: quick (a subset of the paper's runs, ~30 min on 2 cores), paper "
+                                   "(the full grid) or arm (the project's arm task beyond the paper, both modes)")
+                       ->check(CLI::IsMember(profile_names()))->capture_default_str();
   cmd->add_flag("--plan", a->plan, "With --all: print the planned runs and the time estimate, run nothing");
   cmd->add_option("--only", o.only,
                   "Only these runs of the grid, e.g. stable_bc/demos5_rep3 (a run record's command); no summary")

@@ -74,6 +74,22 @@ const std::vector<Claim>& paper_claims() {
        {15, 60, 120}},
       {"air_hockey", "air-hockey-changes-1200", "Stable-BC changes direction less often than BC with 1200 s",
        "Sec. V: t(9) = 4.681, p < 0.05", K::kBetter, "stable_bc", "bc", {}, {2}, {1200}},
+      // Beyond the paper: the arm task's hypotheses (issue 32), fixed before its grid ran.
+      {"arm", "arm-bc-shifted",
+       "Stable-BC has a higher success rate than BC with unseen starts, pushes and unseen goals (tests 2-4) at 5, "
+       "10 and 20 demonstrations",
+       "not in the paper: the project's hypothesis from Sec. III's claim for \"a robot arm reaching a goal\"",
+       K::kBetter, "stable_bc", "bc", {}, {2, 3, 4}, {5, 10, 20}},
+      {"arm", "arm-bc-100", "Stable-BC and BC do not differ as trained (test 1) with 100 demonstrations",
+       "not in the paper: hypothesis (as the paper's air hockey with all its data)", K::kNoDifference, "stable_bc",
+       "bc", {}, {1}, {100}},
+      {"arm", "arm-a1-stable", "Stable-BC's A1 = dpi/dq is stable at at least 99% of the expert's states",
+       "not in the paper: hypothesis (the paper's Sec. III aim, at an arm's 7 x 7 A1)", K::kStableShare,
+       "stable_bc", "", {}, {kStableShareTest}, {}, 0.99},
+      {"arm_acceleration", "arm-acceleration-push",
+       "Model-based Stable-BC has a higher success rate than BC under pushes (test 3)",
+       "not in the paper: hypothesis for the model-based form at A = 14 x 14", K::kBetter, "stable_bc", "bc", {},
+       {3}, {}},
   };
   return claims;
 }
@@ -125,13 +141,12 @@ std::pair<std::vector<int64_t>, std::vector<int64_t>> amounts_for(const Claim& c
     if (all && !excluded(d)) present.insert(d);
   }
   if (claim.amounts.empty()) {
-    // Every amount: those of the paper's grid without runs are missing (a
+    // Every amount: those of the task's full grid without runs are missing (a
     // grid under way holds only "where run").
     std::vector<int64_t> missing;
-    for (const auto& g : find_profile("paper").grids)
-      if (g.task == task.name())
-        for (auto d : g.demos)
-          if (!present.count(d) && !excluded(d)) missing.push_back(d);
+    if (const auto* g = full_grid(task.name()))
+      for (auto d : g->demos)
+        if (!present.count(d) && !excluded(d)) missing.push_back(d);
     return {{present.begin(), present.end()}, missing};
   }
   std::vector<int64_t> used, missing;
@@ -216,10 +231,28 @@ void improvement_parts(const Claim& claim, const tasks::Task& task, const Cells&
     }
 }
 
+void stable_share_parts(const Claim& claim, const Cells& cells, const std::vector<int64_t>& amounts,
+                        ClaimCheck& check, std::vector<std::string>& lines, std::vector<std::string>& failing) {
+  for (auto d : amounts) {
+    const auto v = cell_values(cells, claim.algorithm, d, kStableShareTest);
+    if (v.empty()) continue;
+    const double least = *std::min_element(v.begin(), v.end()), m = stats::mean(v);
+    const bool holds = m >= claim.threshold && least >= claim.threshold;
+    ++check.parts;
+    if (holds) ++check.held, ++check.direction;
+    const auto line = fmt::format("{} at {}: {:.2f}% +- {:.2f}% of states stable, least {:.2f}% ({} runs)",
+                                  label(claim.algorithm), d, 100 * m, 100 * stats::sem(v), 100 * least, v.size());
+    lines.push_back(line);
+    if (!holds) failing.push_back(line);
+  }
+}
+
 }  // namespace
 
-ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells& cells) {
+ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells& records, const Cells& stability) {
   ClaimCheck check;
+  const bool survey = claim.kind == Claim::Kind::kStableShare;
+  const Cells& cells = survey ? stability : records;
   const auto [amounts, missing] = amounts_for(claim, task, cells);
   check.missing = missing;
   std::vector<std::string> lines, failing;
@@ -229,11 +262,14 @@ ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells&
     case Claim::Kind::kAlgorithmEffect:
     case Claim::Kind::kAmountEffect: anova_parts(claim, task, cells, amounts, check, lines, failing); break;
     case Claim::Kind::kImproves: improvement_parts(claim, task, cells, amounts, check, lines, failing); break;
+    case Claim::Kind::kStableShare: stable_share_parts(claim, cells, amounts, check, lines, failing); break;
   }
   if (check.parts == 0) {
     check.outcome = Verdict::kNotRun;
     check.verdict = "not run";
-    if (!missing.empty()) check.measured = fmt::format("no runs at {}", fmt::join(missing, ", "));
+    if (survey && amounts.empty())
+      check.measured = "no stability survey of its runs (`stablebc inspect --results` makes one)";
+    else if (!missing.empty()) check.measured = fmt::format("no runs at {}", fmt::join(missing, ", "));
     else if (amounts.empty()) check.measured = "no runs of every algorithm it compares";
     else if (amounts.size() < 2 && (claim.kind == Claim::Kind::kAmountEffect || claim.kind == Claim::Kind::kImproves))
       check.measured = fmt::format("runs at one amount only ({})", fmt::join(amounts, ", "));
@@ -247,7 +283,7 @@ ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells&
   } else if (check.held > 0) {
     check.outcome = Verdict::kPartly;
     check.verdict = fmt::format("holds in part ({} of {})", check.held, check.parts);
-  } else if (difference && check.opposite == 0) {
+  } else if (difference && check.opposite == 0 && !survey) {
     check.outcome = Verdict::kNotShown;
     check.verdict = claim.kind == Claim::Kind::kAmountEffect
                         ? "not shown (no test reaches p < 0.05)"

@@ -29,6 +29,10 @@ struct Claim {
     /// Every one of `algorithms` scores better at the largest amount than at
     /// the smallest (paired over repetitions, p < 0.05).
     kImproves,
+    /// `algorithm`'s A1 is stable at a share of at least `threshold` of the
+    /// expert's states (the stability survey, studies/stability_survey.h): at
+    /// each amount, the mean over repetitions and every repetition's share.
+    kStableShare,
   };
   std::string task;
   std::string id;         ///< e.g. "intersection-bc-5"
@@ -42,9 +46,15 @@ struct Claim {
   /// have (for the ANOVAs: every amount that uses one subject per run), and
   /// those of the paper profile's grid that have none count as not run.
   std::vector<int64_t> amounts;
+  double threshold = 0;  ///< kStableShare: the least share of stable states
 };
 
-/// Every claim of the paper this project checks, in the paper's order.
+/// A claim's test id for the stable share of the stability survey's cells.
+constexpr int kStableShareTest = 0;
+
+/// Every claim of the paper this project checks, in the paper's order,
+/// followed by the hypotheses of the project's own tasks beyond the paper
+/// (the arm's, fixed before its grid ran).
 const std::vector<Claim>& paper_claims();
 
 enum class Verdict {
@@ -70,8 +80,10 @@ struct ClaimCheck {
   std::vector<int64_t> short_amounts;  ///< paired claims: amounts with a part that does not hold
 };
 
-/// Checks `claim` on the cells of its task's records.
-ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells& cells);
+/// Checks `claim` on the cells of its task's records; a kStableShare claim on
+/// `stability`, the survey's shares as cells of test kStableShareTest
+/// (reports/stability_table.h: stability_share_cells).
+ClaimCheck check_claim(const Claim& claim, const tasks::Task& task, const Cells& cells, const Cells& stability = {});
 
 /// "p = 0.012", "p < 0.0001".
 std::string format_p(double p);

@@ -261,7 +261,7 @@ Surveys read_surveys(const std::vector<TaskResults>& results) {
 // The claims in the paper's order: a task's folder only, or every claim of a
 // folder of task folders (a task not started yet: its claims not run). Counts
 // the verdicts into `out`.
-MarkdownTable claims_table(const std::vector<TaskResults>& results, bool one_task,
+MarkdownTable claims_table(const std::vector<TaskResults>& results, bool one_task, const Surveys& surveys,
                            std::vector<std::pair<Claim, ClaimCheck>>& checks, ReportResult& out) {
   MarkdownTable table({"task", "claim", "the paper reports", "measured here", "verdict"});
   for (const auto& claim : paper_claims()) {
@@ -272,7 +272,9 @@ MarkdownTable claims_table(const std::vector<TaskResults>& results, bool one_tas
       table.row({claim.task, claim.statement, claim.paper, "no results folder for this task yet", "not run"});
       continue;
     }
-    const auto check = check_claim(claim, *found->task, by_cell(found->records));
+    const auto survey = surveys.rows.find(claim.task);
+    const auto check = check_claim(claim, *found->task, by_cell(found->records),
+                                   survey == surveys.rows.end() ? Cells{} : stability_share_cells(survey->second));
     checks.emplace_back(claim, check);
     ++out.claims;
     switch (check.outcome) {
@@ -374,7 +376,7 @@ ReportResult write_report(const ReportOptions& o, std::ostream& log) {
   const bool one_task = ExperimentFolder(o.from).has_marker();
   const auto surveys = read_surveys(results);
   std::vector<std::pair<Claim, ClaimCheck>> checks;
-  const auto claims = claims_table(results, one_task, checks, out);
+  const auto claims = claims_table(results, one_task, surveys, checks, out);
   std::string sections;
   size_t encoder_reports = 0;
   for (const auto& t : results) {

@@ -18,8 +18,7 @@ std::vector<std::string> task_folders(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_directory() && ExperimentFolder(e.path().string()).has_marker())
       names.push_back(e.path().filename().string());
-  std::vector<std::string> order;
-  for (const auto& g : find_profile("paper").grids) order.push_back(g.task);
+  const auto order = profile_tasks();
   auto rank = [&](const std::string& n) {
     return std::make_pair(std::find(order.begin(), order.end(), n) - order.begin(), n);
   };

@@ -1,5 +1,7 @@
 #include "stablebc/reports/stability_table.h"
 
+#include "stablebc/reports/claims.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -194,6 +196,12 @@ void plot_stability(const tasks::Task& task, const std::vector<StabilityRow>& ro
   }
   cmds += "unset multiplot\n";
   plot::render_png(png_path, cmds, 1100, 480);
+}
+
+Cells stability_share_cells(const std::vector<StabilityRow>& rows) {
+  Cells cells;
+  for (const auto& r : rows) cells[{r.key.algorithm, r.key.amount, kStableShareTest}][r.key.rep] = r.stable_fraction;
+  return cells;
 }
 
 }  // namespace stablebc::experiments

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "stablebc/reports/cells.h"
 #include "stablebc/runner/run_record.h"
 
 namespace stablebc::tasks {
@@ -40,6 +41,10 @@ void write_stability_csv(const std::string& path, std::vector<StabilityRow> rows
 /// repetition or row count that is not a whole number, a fraction outside
 /// [0, 1], or a second row of one run.
 std::vector<StabilityRow> read_stability_csv(const std::string& path);
+
+/// The stable shares as cells: (algorithm, amount, kStableShareTest) ->
+/// repetition -> stable_fraction, for the claims (reports/claims.h).
+Cells stability_share_cells(const std::vector<StabilityRow>& rows);
 
 /// The rows that still describe a recorded run: its record is there with the
 /// same final loss. `left_out` (may be null) gets how many are not.

@@ -26,9 +26,14 @@ struct Profile {
   std::vector<TaskGrid> grids;
 };
 
-/// "quick" and "paper".
+/// "quick", "paper" and "arm" (the project's own arm task, beyond the paper).
 const std::vector<Profile>& profiles();
 /// UsageError listing the names for an unknown one.
 const Profile& find_profile(const std::string& name);
+/// The task's full grid: the paper's for the paper's tasks, else that of the
+/// first profile that runs it; null for a task no profile runs.
+const TaskGrid* full_grid(const std::string& task);
+/// Every task some profile runs, the paper's first, in the profiles' order.
+std::vector<std::string> profile_tasks();
 
 }  // namespace stablebc::experiments

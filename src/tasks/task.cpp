@@ -6,6 +6,7 @@
 
 #include "stablebc/common/error.h"
 #include "stablebc/tasks/air_hockey_task.h"
+#include "stablebc/tasks/arm_task.h"
 #include "stablebc/tasks/intersection_task.h"
 #include "stablebc/tasks/quadrotor_task.h"
 #include "stablebc/tasks/visual_task.h"
@@ -109,6 +110,9 @@ constexpr TaskEntry kTasks[] = {
     {"quadrotor", make<QuadrotorTask>},
     {"visual", make<VisualTask>},
     {"air_hockey", make<AirHockeyTask>},
+    // Beyond the paper: the project's own arm task, in its two control modes.
+    {"arm", [] { return std::unique_ptr<Task>(std::make_unique<ArmTask>(envs::ArmMode::kVelocity)); }},
+    {"arm_acceleration", [] { return std::unique_ptr<Task>(std::make_unique<ArmTask>(envs::ArmMode::kAcceleration)); }},
 };
 
 }  // namespace

@@ -67,6 +67,34 @@ std::vector<RunRecord> intersection(double gain, double gain3, std::vector<int64
   return v;
 }
 
+// The arm's stable-share hypothesis reads the stability survey: it holds at
+// an amount when the mean share and every repetition's reach the threshold.
+TEST(Claims, StableShareIsCheckedOnTheStabilitySurvey) {
+  const auto task = tasks::make_task("arm");
+  const auto& c = claim("arm-a1-stable");
+  std::vector<StabilityRow> rows;
+  for (int64_t d : {5, 10, 20, 50, 100})
+    for (int64_t rep = 0; rep < 3; ++rep) {
+      StabilityRow r;
+      r.key = {"stable_bc", d, rep};
+      r.rows = 400;
+      r.stable_fraction = d == 10 && rep == 2 ? 0.985 : 0.995;  // one repetition short at 10
+      rows.push_back(r);
+    }
+  const auto check = check_claim(c, *task, {}, stability_share_cells(rows));
+  EXPECT_EQ(check.parts, 5);
+  EXPECT_EQ(check.held, 4);
+  EXPECT_EQ(check.outcome, Verdict::kPartly) << check.verdict;
+  EXPECT_NE(check.measured.find("least 98.50%"), std::string::npos) << check.measured;
+  // Without a survey: not run, and the message says how to make one.
+  const auto none = check_claim(c, *task, {});
+  EXPECT_EQ(none.outcome, Verdict::kNotRun);
+  EXPECT_NE(none.measured.find("inspect --results"), std::string::npos) << none.measured;
+  // Every share below the threshold: does not hold.
+  for (auto& r : rows) r.stable_fraction = 0.5;
+  EXPECT_EQ(check_claim(c, *task, {}, stability_share_cells(rows)).outcome, Verdict::kFails);
+}
+
 TEST(Claims, BetterHoldsWhenEveryPairedTestFavoursTheAlgorithm) {
   const auto task = tasks::make_task("intersection");
   const auto c = check_claim(claim("intersection-bc-5"), *task, by_cell(intersection(2, 2)));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -60,8 +61,13 @@ TEST(PolicyRuntime, ActsAsTheTorchScriptPolicyOnEveryTask) {
     }
     const double ef = largest_relative_error(f, states.to(torch::kFloat32), expected);
     const double ed = largest_relative_error(d, states.to(torch::kFloat32).to(torch::kFloat64), expected);
-    EXPECT_LE(ef, 1e-6) << "float";
-    EXPECT_LE(ed, 1e-6) << "double";
+    // Float32 sums round differently in the two: the bound grows with the
+    // terms of the widest layer's sums (1e-6 for the paper's 64-wide layers).
+    const auto hidden = tasks::make_task(name)->train_defaults().hidden;
+    const double widest = hidden.empty() ? 1.0 : static_cast<double>(*std::max_element(hidden.begin(), hidden.end()));
+    const double bound = 1e-6 * std::max(1.0, widest / 64.0);
+    EXPECT_LE(ef, bound) << "float";
+    EXPECT_LE(ed, bound) << "double";
     char text[64];
     std::snprintf(text, sizeof text, "float %.3g, double %.3g", ef, ed);
     RecordProperty(name + "_relative_error", text);

@@ -80,9 +80,9 @@ TEST(Profile, PlansFirstAndAnInterruptedProfileResumesToTheSameRecords) {
   EXPECT_NE(log.str().find("[all] 8/8 runs of profile tiny"), std::string::npos) << log.str();
   // The claims report over the whole folder comes last.
   EXPECT_TRUE(fs::exists(dir.file("whole/report.html")));
-  // Every claim of the paper, those of the tasks not in the profile not run.
-  EXPECT_NE(log.str().find("[report] 16 claims: "), std::string::npos) << log.str();
-  EXPECT_NE(log.str().find(" 15 not run;"), std::string::npos) << log.str();
+  // Every claim of the paper and of the arm, those of the tasks not in the profile not run.
+  EXPECT_NE(log.str().find("[report] 20 claims: "), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find(" 19 not run;"), std::string::npos) << log.str();
 
   // Stopped after three runs (as by a kill: the records written so far stay), then run again.
   auto cut = o;
