@@ -495,7 +495,11 @@ EvalResult ArmTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& 
       for (size_t i = 0; i < envs::kArmJoints; ++i)
         u[k][i] = static_cast<double>(a[k * envs::kArmJoints + i]) + (noise > 0 ? noise * standard_normal(noise_rngs[k]) : 0.0);
   };
-  return score(*this, o, roll(*this, o, control), "policy");
+  // The figure's title names the algorithm (its label where it is a registered one).
+  std::string who = policy.info().algorithm.empty() ? "policy" : policy.info().algorithm;
+  for (const auto& a : algorithms::all_algorithms())
+    if (a.name == who) who = a.label;
+  return score(*this, o, roll(*this, o, control), who + " (" + policy.backend_name() + ")");
 }
 
 EvalResult ArmTask::evaluate_expert(const EvalOptions& o) const {
