@@ -37,7 +37,7 @@ void save_robomimic(const tasks::Task& task, const CollectArgs& a, const dataset
     kwargs["demos"] = a.demos;
   }
   kwargs["written_by"] = "stablebc collect " STABLEBC_VERSION;
-  experiments::save_task_data(task, data, a.out, kwargs.dump());
+  experiments::save_task_data(task, data, experiments::DataFileFormat::kRobomimic, a.out, kwargs.dump());
 }
 
 void run_collect(const CollectArgs& a) {

@@ -8,7 +8,8 @@
 namespace stablebc::augment {
 
 datasets::Dataset ccil_augment(const datasets::Dataset& demos, const CcilOptions& o, uint64_t seed) {
-  TORCH_CHECK(demos.nx() == demos.nu(), "ccil_augment: needs x(t+1) = x(t) + u (nx == nu), got nx = ",
+  TORCH_CHECK(o.step > 0, "ccil_augment: the control step must be positive, got ", o.step);
+  TORCH_CHECK(demos.nx() == demos.nu(), "ccil_augment: needs x(t+1) = x(t) + step * u (nx == nu), got nx = ",
               demos.nx(), ", nu = ", demos.nu());
   auto rng = make_rng(seed, SeedPurpose::kDataTransform);
   datasets::Dataset out = demos;

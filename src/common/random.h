@@ -34,6 +34,9 @@ inline double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/// Uniform double in [lo, hi).
+inline double uniform_between(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
+
 /// Fisher-Yates permutation of 0..n-1.
 inline std::vector<int64_t> permutation(std::mt19937_64& rng, int64_t n) {
   std::vector<int64_t> p(static_cast<size_t>(n));

@@ -43,6 +43,7 @@ enum class SeedPurpose : uint64_t {
   kGameLaunches = 29,      ///< an air-hockey game's launches
   kCameraNoise = 30,       ///< the overhead camera's pixel noise
   kPlayerNoise = 31,       ///< a simulated player's motor noise
+  kTestActionNoise = 32,   ///< indices (test case, rollout): noise on a policy's action in a test (the arm)
 };
 
 namespace seed_detail {

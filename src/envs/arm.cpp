@@ -39,6 +39,8 @@ Vec3 link_offset(int next) {
                {PandaModel::a[static_cast<size_t>(next)], 0.0, PandaModel::d[static_cast<size_t>(next)]});
 }
 
+}  // namespace
+
 double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 ab = sub(b, a), ap = sub(p, a);
   const double len2 = dot(ab, ab);
@@ -48,7 +50,6 @@ double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
   return std::sqrt(dot(pc, pc));
 }
 
-}  // namespace
 
 ArmPose panda_forward_kinematics(const Joints& q, double tool) {
   ArmPose pose;
@@ -169,8 +170,11 @@ struct ArmSim::Mj {
 };
 
 ArmSim::ArmSim(ArmConfig config) : c_(config), mj_(std::make_unique<Mj>()) {
-  if (!(c_.timestep > 0 && c_.control_hz > 0 && c_.obstacle_radius > 0 && c_.servo_kv > 0 && c_.tool >= 0))
-    throw InputError("arm: timestep, control rate, obstacle radius, servo gain must be positive");
+  if (!(c_.timestep > 0 && c_.control_hz > 0 && c_.control_hz * c_.timestep <= 1 && c_.obstacle_radius > 0 &&
+        c_.servo_kv > 0 && c_.tool >= 0))
+    throw InputError(fmt::format("arm: timestep {} s, control rate {} Hz (at most 1/timestep), obstacle radius {} m "
+                                 "and servo gain {}/s must be positive, tool {} m not negative",
+                                 c_.timestep, c_.control_hz, c_.obstacle_radius, c_.servo_kv, c_.tool));
   mj_->model = load_mjcf_text("arm", mjcf(c_));
   mj_->data = mj_makeData(mj_->model);
   mj_->obstacle_geom = mj_name2id(mj_->model, mjOBJ_GEOM, "obstacle");
@@ -253,7 +257,9 @@ void ArmSim::step(const Joints& u_in) {
     mj_mulM(m, d, tau.data(), want.data());
     for (int i = 0; i < kArmJoints; ++i) {
       const auto k = static_cast<size_t>(i);
-      d->qfrc_applied[i] = std::clamp(tau[k] + d->qfrc_bias[i], -PandaModel::torque_max[k], PandaModel::torque_max[k]);
+      // gravity, Coriolis and the joints' own damping cancelled, within the Panda's torques
+      d->qfrc_applied[i] = std::clamp(tau[k] + d->qfrc_bias[i] - d->qfrc_passive[i], -PandaModel::torque_max[k],
+                                      PandaModel::torque_max[k]);
     }
     double* f = d->xfrc_applied + 6 * mj_->hand_body;
     for (int a = 0; a < 3; ++a) f[a] = push_steps_left_ > 0 ? push_force_[static_cast<size_t>(a)] : 0.0;

@@ -64,10 +64,11 @@ struct ArmConfig {
   double control_hz = 20.0;   ///< policy rate
   double tool = 0.1034;       ///< tool point past the flange (the Panda hand's TCP)
   double obstacle_radius = 0.08;
-  /// Velocity servo: tau = bias + M kv (u - q_dot), a first-order lag of 1/kv s.
+  /// Velocity servo: tau = bias - passive + M kv (u - q_dot), a first-order
+  /// lag of 1/kv s (bias: gravity and Coriolis; passive: the joints' damping).
   double servo_kv = 40.0;
   int substeps() const;  ///< physics steps per control period
-  double period() const { return 1.0 / control_hz; }
+  double period() const { return substeps() * timestep; }  ///< the control period as simulated
 };
 
 /// A joint-space capsule of the arm (between two frame points) for clearances.
@@ -78,6 +79,9 @@ struct ArmCapsule {
 };
 /// The capsules the MJCF arm is built of (the same shapes the simulator collides).
 const std::array<ArmCapsule, 6>& arm_capsules();
+
+/// Distance from p to the segment ab.
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b);
 
 /// Least distance between the arm's surface and the obstacle's (negative: overlap).
 double arm_clearance(const ArmPose& pose, const Vec3& obstacle, double obstacle_radius);

@@ -7,7 +7,6 @@
 namespace stablebc::envs {
 namespace {
 
-double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
 
 }  // namespace
 
@@ -28,14 +27,14 @@ Intersection::Intersection(IntersectionConfig config, IntersectionTest test)
 
 void Intersection::reset(std::mt19937_64& rng) {
   const auto& c = config_;
-  const double cx = uniform(rng, c.car_x_min, c.car_x_max);
-  double cy = uniform(rng, c.car_y_min, c.car_y_max);
+  const double cx = uniform_between(rng, c.car_x_min, c.car_x_max);
+  double cy = uniform_between(rng, c.car_y_min, c.car_y_max);
   if (test_ == IntersectionTest::kNewStarts) {
     const double side = uniform01(rng) < 0.5 ? 1.0 : -1.0;
-    cy = side * uniform(rng, c.shifted_car_y_inner, c.shifted_car_y_outer);
+    cy = side * uniform_between(rng, c.shifted_car_y_inner, c.shifted_car_y_outer);
   }
   car_ = {cx, cy};
-  human_ = {uniform(rng, c.human_x_min, c.human_x_max), uniform(rng, c.human_y_min, c.human_y_max)};
+  human_ = {uniform_between(rng, c.human_x_min, c.human_x_max), uniform_between(rng, c.human_y_min, c.human_y_max)};
   t_ = 0;
 }
 

@@ -30,19 +30,19 @@ Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector
   const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
+  return a + t * ab;  // (envs::segment_distance is its distance; the expert needs the point)
 }
 
 }  // namespace
 
 envs::Joints arm_ready_posture() { return {0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785}; }
 
-ArmExpert::ArmExpert(ArmExpertConfig config, envs::ArmMode mode, ArmStyle style, double obstacle_radius)
-    : c_(config), mode_(mode), style_(style), obstacle_radius_(obstacle_radius) {}
+ArmExpert::ArmExpert(ArmExpertConfig config, envs::ArmMode mode, ArmStyle style, double obstacle_radius, double tool)
+    : c_(config), mode_(mode), style_(style), obstacle_radius_(obstacle_radius), tool_(tool) {}
 
 envs::Joints ArmExpert::wanted_velocity(const envs::Joints& q, const envs::Vec3& goal_in,
                                         const envs::Vec3& obstacle_in, double t) const {
-  const auto pose = envs::panda_forward_kinematics(q);
+  const auto pose = envs::panda_forward_kinematics(q, tool_);
   const Eigen::Vector3d tool = vec(pose.point[8]), obstacle = vec(obstacle_in);
   const Eigen::Vector3d target = style_.has_via && t < c_.via_seconds ? vec(style_.via) : vec(goal_in);
   // Attraction, speed-limited.
@@ -113,7 +113,8 @@ envs::Joints ArmExpert::act(const envs::Joints& q, const envs::Joints& qdot, con
 envs::Joints ArmExpert::act_noisy(const envs::Joints& q, const envs::Joints& qdot, const envs::Vec3& goal,
                                   const envs::Vec3& obstacle, double t, std::mt19937_64& rng) {
   const double rho = c_.noise_correlation, fresh = std::sqrt(1 - rho * rho) * c_.noise_std;
-  for (auto& n : noise_) n = rho * n + fresh * standard_normal(rng);
+  for (auto& n : noise_) n = noise_started_ ? rho * n + fresh * standard_normal(rng) : c_.noise_std * standard_normal(rng);
+  noise_started_ = true;
   auto u = wanted_velocity(q, goal, obstacle, t);
   for (size_t i = 0; i < u.size(); ++i) u[i] += noise_[i];
   return to_action(u, qdot);

@@ -42,7 +42,8 @@ envs::Joints arm_ready_posture();
 
 class ArmExpert {
  public:
-  ArmExpert(ArmExpertConfig config, envs::ArmMode mode, ArmStyle style, double obstacle_radius);
+  /// `tool`: the tool point past the flange it steers (envs::ArmConfig::tool).
+  ArmExpert(ArmExpertConfig config, envs::ArmMode mode, ArmStyle style, double obstacle_radius, double tool);
 
   /// The intended action at a state (no noise; `t` seconds since the start).
   envs::Joints act(const envs::Joints& q, const envs::Joints& qdot, const envs::Vec3& goal,
@@ -53,7 +54,7 @@ class ArmExpert {
   /// The human-like action: act() plus this step's motor noise from `rng`.
   envs::Joints act_noisy(const envs::Joints& q, const envs::Joints& qdot, const envs::Vec3& goal,
                          const envs::Vec3& obstacle, double t, std::mt19937_64& rng);
-  void reset_noise() { noise_ = {}; }
+  void reset_noise() { noise_started_ = false; }
 
   const ArmExpertConfig& config() const { return c_; }
 
@@ -63,8 +64,9 @@ class ArmExpert {
   ArmExpertConfig c_;
   envs::ArmMode mode_;
   ArmStyle style_;
-  double obstacle_radius_;
+  double obstacle_radius_, tool_;
   envs::Joints noise_{};
+  bool noise_started_ = false;  ///< the first step draws from the noise's stationary law
 };
 
 }  // namespace stablebc::experts

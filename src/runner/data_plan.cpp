@@ -77,7 +77,7 @@ class NestedPool final : public DataPlan {
     const auto held = store.hold(path);
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
-    if (fs::exists(path)) pool = load_task_data(task_, path);
+    if (fs::exists(path)) pool = load_task_data(task_, pool_format(task_), path);
     if (!pool.x.defined() || pool.num_episodes() < key.amount) {
       store.log(fmt::format("[reproduce] collecting {} data of rep {} ({} demonstrations) for {}\n", name_,
                             key.rep, rounds_.back(), key.id()));
@@ -85,7 +85,7 @@ class NestedPool final : public DataPlan {
                         rounds_, d.seed, ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}_work", name_, key.rep)),
                         learner_epochs_, nullptr)
                   : task_.collect(rounds_.back(), d.seed, nullptr);
-      save_task_data(task_, pool, path);
+      save_task_data(task_, pool, pool_format(task_), path);
       store.log(fmt::format("[reproduce] collected {} ({:.0f} s)\n", path, seconds_since(start)));
     }
     d.demos = datasets::first_episodes(pool, key.amount);

@@ -1,6 +1,5 @@
 #include "stablebc/runner/task_data_file.h"
 
-#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "stablebc/datasets/csv_format.h"
@@ -8,19 +7,17 @@
 #include "stablebc/tasks/task.h"
 
 namespace stablebc::experiments {
-namespace {
-
-bool robomimic_name(const std::string& path) { return std::filesystem::path(path).extension() == ".hdf5"; }
-
-}  // namespace
-
-std::string pool_extension(const tasks::Task& task) {
-  return task.info().pool_format == "robomimic" ? ".hdf5" : ".csv";
+DataFileFormat pool_format(const tasks::Task& task) {
+  return task.info().pool_format == "robomimic" ? DataFileFormat::kRobomimic : DataFileFormat::kCsv;
 }
 
-void save_task_data(const tasks::Task& task, const datasets::Dataset& data, const std::string& path,
-                    const std::string& kwargs_json) {
-  if (!robomimic_name(path)) return datasets::save_csv(data, path);
+std::string pool_extension(const tasks::Task& task) {
+  return pool_format(task) == DataFileFormat::kRobomimic ? ".hdf5" : ".csv";
+}
+
+void save_task_data(const tasks::Task& task, const datasets::Dataset& data, DataFileFormat format,
+                    const std::string& path, const std::string& kwargs_json) {
+  if (format == DataFileFormat::kCsv) return datasets::save_csv(data, path);
   sources::RobomimicNames names;
   names.x_key = task.info().x_name;
   names.y_key = task.info().y_name;
@@ -33,8 +30,8 @@ void save_task_data(const tasks::Task& task, const datasets::Dataset& data, cons
   sources::save_robomimic(data, names, path);
 }
 
-datasets::Dataset load_task_data(const tasks::Task& task, const std::string& path) {
-  if (!robomimic_name(path)) return datasets::load_csv(path, task.csv_options());
+datasets::Dataset load_task_data(const tasks::Task& task, DataFileFormat format, const std::string& path) {
+  if (format == DataFileFormat::kCsv) return datasets::load_csv(path, task.csv_options());
   sources::DataSource source;
   source.path = path;
   source.format = sources::Format::kRobomimic;

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// A task's demonstrations as a file: the native CSV, or a robomimic HDF5
-/// file (by the name's extension, .hdf5) with the task's observation keys,
+/// file with the task's observation keys,
 /// its dimensions and `kwargs_json` as env_args. The one writer and reader of
 /// `collect` and of the experiment runner's expert pools.
 #include <string>
@@ -17,11 +17,15 @@ namespace stablebc::experiments {
 /// ".hdf5" for a task whose pools are robomimic files (TaskInfo::pool_format), else ".csv".
 std::string pool_extension(const tasks::Task& task);
 
-/// Writes `data` atomically to `path`: robomimic for a name ending in .hdf5
-/// (env_args: the task, its dimensions and the JSON object `kwargs_json`), else CSV.
-void save_task_data(const tasks::Task& task, const datasets::Dataset& data, const std::string& path,
-                    const std::string& kwargs_json = "{}");
+enum class DataFileFormat { kCsv, kRobomimic };
+/// The format of the task's expert pools (TaskInfo::pool_format).
+DataFileFormat pool_format(const tasks::Task& task);
+
+/// Writes `data` atomically to `path` (robomimic: env_args hold the task, its
+/// dimensions and the JSON object `kwargs_json`).
+void save_task_data(const tasks::Task& task, const datasets::Dataset& data, DataFileFormat format,
+                    const std::string& path, const std::string& kwargs_json = "{}");
 /// Reads what save_task_data wrote, insisting on the task's dimensions.
-datasets::Dataset load_task_data(const tasks::Task& task, const std::string& path);
+datasets::Dataset load_task_data(const tasks::Task& task, DataFileFormat format, const std::string& path);
 
 }  // namespace stablebc::experiments

@@ -25,19 +25,12 @@ namespace {
 using envs::Joints;
 using envs::Vec3;
 
-double uniform(std::mt19937_64& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 double norm(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 double distance(const Vec3& a, const Vec3& b) { return norm(sub(a, b)); }
-double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = sub(b, a), ap = sub(p, a);
-  const double len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-  const double t = len2 > 0 ? std::clamp((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / len2, 0.0, 1.0) : 0.0;
-  return distance(p, {a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]});
-}
 
 Vec3 uniform_in(const Box3& b, std::mt19937_64& rng) {
-  return {uniform(rng, b.lo[0], b.hi[0]), uniform(rng, b.lo[1], b.hi[1]), uniform(rng, b.lo[2], b.hi[2])};
+  return {uniform_between(rng, b.lo[0], b.hi[0]), uniform_between(rng, b.lo[1], b.hi[1]), uniform_between(rng, b.lo[2], b.hi[2])};
 }
 
 Vec3 random_direction(std::mt19937_64& rng) {
@@ -70,7 +63,8 @@ struct Drawn {
   ArmOutcome outcome;
 };
 
-void write_rollouts_png(const std::vector<Drawn>& drawn, const std::string& title, const std::string& path) {
+void write_rollouts_png(const std::vector<Drawn>& drawn, double obstacle_radius, const std::string& title,
+                        const std::string& path) {
   // Two views side by side: from above (x forward, y left) and from the side (x, z).
   const double scale = 420;  // px per m
   const int w = 520, h = 480, header = 30;
@@ -97,7 +91,7 @@ void write_rollouts_png(const std::vector<Drawn>& drawn, const std::string& titl
     for (size_t k = 0; k < drawn.size(); ++k) {
       const auto& d = drawn[k];
       const auto colour = colours[k % 6];
-      cv::circle(img, to_px(v, d.scene.obstacle), static_cast<int>(std::lround(0.08 * scale)),
+      cv::circle(img, to_px(v, d.scene.obstacle), static_cast<int>(std::lround(obstacle_radius * scale)),
                  cv::Scalar(70, 70, 220), k == 0 ? cv::FILLED : 1, cv::LINE_AA);
       cv::drawMarker(img, to_px(v, d.scene.goal), colour, cv::MARKER_CROSS, 14, 2);
       for (size_t i = 1; i < d.path.size(); ++i)
@@ -161,6 +155,15 @@ ArmTask::ArmTask(envs::ArmMode mode, ArmTaskConfig config)
       }()),
       c_(std::move(config)) {
   c_.arm.mode = mode;
+  const bool boxes = [&] {
+    for (size_t a = 0; a < 3; ++a)
+      if (!(c_.goal_box.lo[a] < c_.goal_box.hi[a] && c_.wide_box.lo[a] < c_.wide_box.hi[a])) return false;
+    return true;
+  }();
+  if (!boxes || !(c_.episode_seconds > 0 && c_.push_from >= 0 && c_.push_to >= c_.push_from && c_.push_seconds >= 0 &&
+                  c_.outside_min <= c_.outside_max && c_.start_spread >= 0 && c_.success_distance > 0))
+    throw InputError(name() + ": inconsistent task config (boxes lo < hi, episode > 0, push window from <= to, "
+                              "outside_min <= outside_max, success distance > 0)");
 }
 
 int64_t ArmTask::steps() const { return static_cast<int64_t>(std::llround(c_.episode_seconds * c_.arm.control_hz)); }
@@ -172,9 +175,9 @@ ArmScene ArmTask::draw_scene(int test_case, std::mt19937_64& rng) const {
   for (size_t i = 0; i < s.start.size(); ++i) {
     if (test_case == 2) {
       const double sign = uniform01(rng) < 0.5 ? -1.0 : 1.0;
-      s.start[i] = ready[i] + sign * uniform(rng, c_.outside_min, c_.outside_max);
+      s.start[i] = ready[i] + sign * uniform_between(rng, c_.outside_min, c_.outside_max);
     } else {
-      s.start[i] = ready[i] + uniform(rng, -c_.start_spread, c_.start_spread);
+      s.start[i] = ready[i] + uniform_between(rng, -c_.start_spread, c_.start_spread);
     }
   }
   s.start = inside_limits(s.start);
@@ -185,8 +188,14 @@ ArmScene ArmTask::draw_scene(int test_case, std::mt19937_64& rng) const {
   // start and of the goal: such scenes draw their goal until it is.
   for (int attempt = 0; attempt < 100; ++attempt) {
     if (test_case == 4) {
-      do s.goal = uniform_in(c_.wide_box, rng);
-      while (c_.goal_box.contains(s.goal) || distance(s.goal, kShoulder) > c_.reach);
+      int tries = 0;
+      do {
+        if (++tries > 10000)
+          throw InputError(fmt::format("{}: no test-4 goal in the wide box outside the goal box within {} m of the "
+                                       "shoulder after 10000 draws; check wide_box, goal_box and reach",
+                                       name(), c_.reach));
+        s.goal = uniform_in(c_.wide_box, rng);
+      } while (c_.goal_box.contains(s.goal) || distance(s.goal, kShoulder) > c_.reach);
     } else {
       s.goal = uniform_in(c_.goal_box, rng);
     }
@@ -196,17 +205,17 @@ ArmScene ArmTask::draw_scene(int test_case, std::mt19937_64& rng) const {
   const double len = std::max(norm(line), 1e-9);
   bool placed = false;
   for (int attempt = 0; attempt < 200 && !placed; ++attempt) {
-    const double along = uniform(rng, 0.4, 0.6);
+    const double along = uniform_between(rng, 0.4, 0.6);
     // a direction across the path
     Vec3 n = random_direction(rng);
     const double proj = (n[0] * line[0] + n[1] * line[1] + n[2] * line[2]) / len;
     for (size_t a = 0; a < 3; ++a) n[a] -= proj * line[a] / len;
     const double nn = norm(n);
     if (nn < 1e-6) continue;
-    const double offset = s.near_path ? uniform(rng, 0.0, c_.near_offset) : uniform(rng, c_.far_offset_min, c_.far_offset_max);
+    const double offset = s.near_path ? uniform_between(rng, 0.0, c_.near_offset) : uniform_between(rng, c_.far_offset_min, c_.far_offset_max);
     for (size_t a = 0; a < 3; ++a) s.obstacle[a] = p0[a] + along * line[a] + offset * n[a] / nn;
     // The hand and wrist stand about 0.35 m above the tool point at the goal: the obstacle leaves them room.
-    const double column = segment_distance(s.obstacle, s.goal, {s.goal[0], s.goal[1], s.goal[2] + 0.35});
+    const double column = envs::segment_distance(s.obstacle, s.goal, {s.goal[0], s.goal[1], s.goal[2] + 0.35});
     placed = distance(s.obstacle, s.goal) >= c_.goal_keepout && column >= c_.arm.obstacle_radius + 0.09 &&
              envs::arm_clearance(start_pose, s.obstacle, c_.arm.obstacle_radius) >= c_.start_clearance &&
              s.obstacle[2] >= c_.arm.obstacle_radius + 0.02;
@@ -258,15 +267,15 @@ void ArmTask::demonstrate(int64_t first, int64_t count, int64_t total, uint64_t 
       const auto scene = draw_scene(1, rng);
       // This demonstration's style: speed, posture and (half the time) a via point.
       experts::ArmStyle style;
-      style.speed = uniform(rng, 1 - c_.speed_spread, 1 + c_.speed_spread);
+      style.speed = uniform_between(rng, 1 - c_.speed_spread, 1 + c_.speed_spread);
       const auto ready = experts::arm_ready_posture();
-      for (size_t i = 0; i < style.posture.size(); ++i) style.posture[i] = ready[i] + uniform(rng, -c_.posture_spread, c_.posture_spread);
+      for (size_t i = 0; i < style.posture.size(); ++i) style.posture[i] = ready[i] + uniform_between(rng, -c_.posture_spread, c_.posture_spread);
       style.has_via = uniform01(rng) < c_.via_probability;
       const Vec3 p0 = envs::panda_forward_kinematics(scene.start, c_.arm.tool).point[8];
       const Vec3 jitter = random_direction(rng);
       const double r = c_.via_radius * std::cbrt(uniform01(rng));
       for (size_t a = 0; a < 3; ++a) style.via[a] = 0.5 * (p0[a] + scene.goal[a]) + r * jitter[a];
-      experts::ArmExpert expert(c_.expert, mode(), style, c_.arm.obstacle_radius);
+      experts::ArmExpert expert(c_.expert, mode(), style, c_.arm.obstacle_radius, c_.arm.tool);
       sim.reset(scene.start, scene.goal, scene.obstacle);
       const size_t mark = rows.episode.size();
       for (int64_t k = 0; k < T; ++k) {
@@ -323,13 +332,7 @@ const RoundCollection* ArmTask::round_collection() const {
   return mode() == envs::ArmMode::kVelocity ? this : nullptr;
 }
 
-std::vector<int64_t> ArmTask::rounds_for(int64_t demos) const {
-  std::vector<int64_t> rounds;
-  for (int64_t d : default_demos())
-    if (d < demos) rounds.push_back(d);
-  rounds.push_back(demos);
-  return rounds;
-}
+std::vector<int64_t> ArmTask::rounds_for(int64_t demos) const { return dart_rounds_for(default_demos(), demos); }
 
 datasets::Dataset ArmTask::collect_rounds(const std::vector<int64_t>& rounds, uint64_t seed, const std::string& work_dir,
                                           int64_t learner_epochs, std::ostream* log) const {
@@ -399,7 +402,7 @@ Rollouts roll(const ArmTask& task, const EvalOptions& o, const BatchController& 
   const int64_t drawn = std::min(n, o.plotted);
   r.drawn.resize(static_cast<size_t>(drawn));
   const int64_t T = task.steps();
-  const int64_t pose_every = static_cast<int64_t>(std::llround(c.arm.control_hz));
+  const int64_t pose_every = std::max<int64_t>(1, std::llround(c.arm.control_hz));  // a pose a second
   std::vector<Joints> u(static_cast<size_t>(n));
   auto note = [&](int64_t step) {
     for (int64_t k = 0; k < drawn; ++k) {
@@ -458,7 +461,7 @@ EvalResult score(const ArmTask& task, const EvalOptions& o, const Rollouts& r, c
                {"obstacle_touched", static_cast<double>(touched)}};
   if (!o.plot_path.empty() && !r.drawn.empty()) {
     const auto& first = r.drawn.front().outcome;
-    write_rollouts_png(r.drawn,
+    write_rollouts_png(r.drawn, task.config().arm.obstacle_radius,
                        fmt::format("{}, {} test {} ({}): success {:.0f}%; rollout 1 ends {:.1f} cm from its goal, "
                                    "clearance {:.1f} cm{}",
                                    who, task.name(), o.test_case, e.test_name, 100 * e.mean, 100 * first.final_distance,
@@ -472,12 +475,13 @@ EvalResult score(const ArmTask& task, const EvalOptions& o, const Rollouts& r, c
 
 EvalResult ArmTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
   check_policy(policy);
-  const double noise = std::max(0.0, o.action_noise);
-  if (!std::isfinite(noise)) throw UsageError("--action-noise must be a finite number");
+  if (!std::isfinite(o.action_noise)) throw UsageError("--action-noise must be a finite number");
+  const double noise = std::max(0.0, o.action_noise);  // < 0: the task's, none
   auto state = torch::empty({o.rollouts, nx() + ny()}, torch::kFloat32);
   std::vector<std::mt19937_64> noise_rngs;
   for (int64_t k = 0; k < o.rollouts; ++k)
-    noise_rngs.push_back(make_rng(o.seed, SeedPurpose::kPlayerNoise, {static_cast<uint64_t>(o.test_case), static_cast<uint64_t>(k)}));
+    noise_rngs.push_back(
+        make_rng(o.seed, SeedPurpose::kTestActionNoise, {static_cast<uint64_t>(o.test_case), static_cast<uint64_t>(k)}));
   const auto control = [&](const std::vector<std::unique_ptr<envs::ArmSim>>& sims, int64_t, std::vector<Joints>& u) {
     torch::NoGradGuard no_grad;
     float* s = state.data_ptr<float>();
@@ -505,7 +509,7 @@ EvalResult ArmTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& 
 EvalResult ArmTask::evaluate_expert(const EvalOptions& o) const {
   experts::ArmStyle plain;
   plain.posture = experts::arm_ready_posture();
-  const experts::ArmExpert expert(c_.expert, mode(), plain, c_.arm.obstacle_radius);
+  const experts::ArmExpert expert(c_.expert, mode(), plain, c_.arm.obstacle_radius, c_.arm.tool);
   const auto control = [&](const std::vector<std::unique_ptr<envs::ArmSim>>& sims, int64_t step, std::vector<Joints>& u) {
     for (size_t k = 0; k < sims.size(); ++k)
       u[k] = expert.act(sims[k]->q(), sims[k]->qdot(), sims[k]->goal(), sims[k]->obstacle(),

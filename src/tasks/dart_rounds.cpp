@@ -1,6 +1,7 @@
 #include "stablebc/tasks/dart_rounds.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <torch/types.h>
 
 #include <Eigen/Cholesky>
@@ -14,8 +15,19 @@
 
 namespace stablebc::tasks {
 
+std::vector<int64_t> dart_rounds_for(const std::vector<int64_t>& amounts, int64_t demos) {
+  std::vector<int64_t> rounds;
+  for (int64_t d : amounts)
+    if (d < demos) rounds.push_back(d);
+  rounds.push_back(demos);
+  return rounds;
+}
+
 std::vector<double> dart_disagreement(const torch::Tensor& predicted_in, const datasets::Dataset& data) {
   const int64_t nu = data.nu();
+  TORCH_CHECK(predicted_in.dim() == 2 && predicted_in.size(0) == data.size() && predicted_in.size(1) == nu,
+              "dart_disagreement: predictions ", predicted_in.sizes(), " for ", data.size(), " rows of ", nu,
+              " actions");
   const auto pred = predicted_in.to(torch::kFloat64).contiguous();
   const auto u = data.u.contiguous();
   const double *pp = pred.data_ptr<double>(), *up = u.data_ptr<double>();
@@ -62,7 +74,7 @@ datasets::Dataset run_dart_rounds(const Task& task, const DartRounds& dart, cons
                                   std::ostream* log) {
   if (rounds.empty() || rounds.front() <= 0 || !std::is_sorted(rounds.begin(), rounds.end()) ||
       std::adjacent_find(rounds.begin(), rounds.end()) != rounds.end())
-    throw UsageError("dart: the rounds must be ascending positive demo counts");
+    throw UsageError(fmt::format("dart: the rounds must be ascending positive demo counts, got {}", fmt::join(rounds, ", ")));
   std::vector<double> sigma;  // the first round is the plain expert
   int64_t collected = 0;
   datasets::Dataset data;

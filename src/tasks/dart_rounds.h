@@ -1,8 +1,10 @@
 #pragma once
 /// \file
 /// DART (Laskey et al. 2017) for any task that can collect rounds: the
-/// expert's executed action is its intended action plus N(0, Sigma) noise, the
-/// stored label is the intended action, and after each round Sigma is
+/// expert's executed action is its own action plus N(0, Sigma) noise, the
+/// stored label is the expert's action without that noise (a task whose
+/// demonstrator is noisy itself, the arm's, keeps its motor noise in the
+/// label, as its plain demonstrations do), and after each round Sigma is
 /// re-estimated from a learner trained (the task's BC settings) on the data
 /// so far: Sigma = mean over the episodes of (1/T) sum_t d_t d_t^T, d_t =
 /// u_t - the learner's action at (x_t, y_t) as it would be executed.
@@ -18,6 +20,10 @@
 namespace stablebc::tasks {
 
 class Task;
+
+/// The rounds for `demos` demonstrations run alone: the task's amounts below
+/// it, then demos itself.
+std::vector<int64_t> dart_rounds_for(const std::vector<int64_t>& amounts, int64_t demos);
 
 /// Sigma of `predicted` ([rows, nu], the learner's executed actions) against
 /// data.u, row-major nu x nu.

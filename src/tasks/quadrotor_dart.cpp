@@ -33,13 +33,7 @@ std::array<double, 9> dart_noise_covariance(models::Policy learner, const Quadro
   return out;
 }
 
-std::vector<int64_t> QuadrotorTask::rounds_for(int64_t demos) const {
-  std::vector<int64_t> rounds;
-  for (int64_t d : default_demos())
-    if (d < demos) rounds.push_back(d);
-  rounds.push_back(demos);
-  return rounds;
-}
+std::vector<int64_t> QuadrotorTask::rounds_for(int64_t demos) const { return dart_rounds_for(default_demos(), demos); }
 
 datasets::Dataset QuadrotorTask::collect_rounds(const std::vector<int64_t>& rounds, uint64_t seed,
                                                 const std::string& work_dir, int64_t learner_epochs,

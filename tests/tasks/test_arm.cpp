@@ -99,7 +99,7 @@ TEST(ArmSim, ReportsTouchingTheObstacleAndItsClearance) {
   EXPECT_LT(sim.least_clearance(), 0);
 }
 
-TEST(ArmSim, APushMovesTheHandAndTheServoBringsItBack) {
+TEST(ArmSim, APushMovesTheHandAndTheServoStopsItThere) {
   envs::ArmSim sim;
   const auto q = experts::arm_ready_posture();
   sim.reset(q, {0.5, 0, 0.3}, {-0.5, 0.5, 0.3});
@@ -190,9 +190,12 @@ TEST(ArmTask, DartRoundsInjectTheLearnersNoise) {
   TempDir dir;
   const auto data = task.collect_rounds({1, 2}, 4, dir.path(), 2, nullptr);
   EXPECT_EQ(data.size(), 2 * task.steps());
-  // The first round is the plain expert's, the same as collect's.
-  const auto plain = task.collect(1, 4, nullptr);
-  EXPECT_TRUE(torch::equal(data.x.narrow(0, 0, plain.size()), plain.x));
+  // The first round is the plain expert's, the same as collect's; the second
+  // ran with the learner's noise injected, so it is not the plain expert's.
+  const auto plain = task.collect(2, 4, nullptr);
+  const int64_t T = task.steps();
+  EXPECT_TRUE(torch::equal(data.x.narrow(0, 0, T), plain.x.narrow(0, 0, T)));
+  EXPECT_FALSE(torch::equal(data.x.narrow(0, T, T), plain.x.narrow(0, T, T)));
   EXPECT_TRUE(std::filesystem::exists(dir.file("learner_round1/policy.pt")));
   EXPECT_EQ(task.rounds_for(20), (std::vector<int64_t>{5, 10, 20}));
   EXPECT_EQ(tasks::ArmTask(ArmMode::kAcceleration).round_collection(), nullptr);
