@@ -112,7 +112,7 @@ void write_rollouts_png(const std::vector<Drawn>& drawn, double obstacle_radius,
       }
     }
   }
-  cv::putText(img, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+  cv::putText(img, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
   std::vector<uint8_t> png;
   if (!cv::imencode(".png", img, png)) throw InputError(path + ": PNG encoding failed");
   const auto parent = std::filesystem::path(path).parent_path().string();
