@@ -161,7 +161,8 @@ stablebc_add_library(tasks
     src/tasks/arm_task.cpp
     src/stats/summary.cpp
     src/stats/rm_anova.cpp
-    src/plot/gnuplot.cpp)
+    src/plot/gnuplot.cpp
+    src/plot/image_file.cpp)
 target_include_directories(stablebc_tasks SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stablebc_tasks
   PUBLIC stablebc_core ${OpenCV_LIBS}

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <ostream>
@@ -15,6 +14,7 @@
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
+#include "stablebc/plot/image_file.h"
 #include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
@@ -42,11 +42,7 @@ void write_paths_png(const envs::AirHockeyGameConfig& g, const std::vector<cv::P
   polyline(puck, cv::Scalar(60, 20, 220));
   polyline(paddle, cv::Scalar(140, 60, 0));
   cv::putText(img, title, cv::Point(6, 19), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", img, png)) throw InputError(path + ": PNG encoding failed");
-  const auto parent = std::filesystem::path(path).parent_path().string();
-  if (!parent.empty()) ensure_directory(parent);
-  write_text_atomically(path, std::string(png.begin(), png.end()));
+  plot::write_png(img, path);
 }
 
 }  // namespace

@@ -5,17 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <functional>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 
-#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/normal.h"
 #include "stablebc/common/random.h"
+#include "stablebc/plot/image_file.h"
 #include "stablebc/stats/summary.h"
 #include "stablebc/tasks/dart_rounds.h"
 
@@ -113,11 +111,7 @@ void write_rollouts_png(const std::vector<Drawn>& drawn, double obstacle_radius,
     }
   }
   cv::putText(img, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", img, png)) throw InputError(path + ": PNG encoding failed");
-  const auto parent = std::filesystem::path(path).parent_path().string();
-  if (!parent.empty()) ensure_directory(parent);
-  write_text_atomically(path, std::string(png.begin(), png.end()));
+  plot::write_png(img, path);
 }
 
 }  // namespace

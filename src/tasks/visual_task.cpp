@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <vector>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 
@@ -15,6 +14,7 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
 #include "stablebc/plot/gnuplot.h"
+#include "stablebc/plot/image_file.h"
 #include "stablebc/stats/summary.h"
 #include "stablebc/training/autoencoder_report_file.h"
 
@@ -243,11 +243,7 @@ void VisualTask::write_preview(const datasets::Dataset& data, const std::string&
     cv::putText(sheet, label, cv::Point(ox, oy + size * scale + 15), cv::FONT_HERSHEY_PLAIN, 0.85,
                 cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   }
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", sheet, png)) throw InputError(png_path + ": PNG encoding failed");
-  const auto parent = std::filesystem::path(png_path).parent_path().string();
-  if (!parent.empty()) ensure_directory(parent);
-  write_text_atomically(png_path, std::string(png.begin(), png.end()));
+  plot::write_png(sheet, png_path);
 }
 
 }  // namespace stablebc::tasks
