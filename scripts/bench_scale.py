@@ -127,7 +127,11 @@ def main():
     p.add_argument('--tanh', action='store_true')
     p.add_argument('--seconds', type=float, default=1.0, help='timed seconds per block')
     p.add_argument('--reps', type=int, default=3)
+    p.add_argument('--threads', type=int, default=1, help='torch.set_num_threads (the step is timed on one by default)')
     a = p.parse_args()
+    if a.threads < 1:
+        p.error('--threads must be at least 1')
+    torch.set_num_threads(a.threads)
     if a.form == 'stable_bc_mb' and a.nx % 2:
         p.error('the double integrator needs an even --nx')
     nu = a.nx if a.form == 'stable_bc' else a.nx // 2
@@ -155,7 +159,8 @@ def main():
         best = min(best, (time.perf_counter() - t0) / n * 1e3)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps({'route': a.route, 'form': a.form, 'nx': a.nx, 'ny': a.ny, 'batch': a.batch,
-                      'tanh': a.tanh, 'ms_per_step': best, 'steps_per_block': n, 'peak_rss_mb': peak_mb}))
+                      'tanh': a.tanh, 'threads': a.threads, 'ms_per_step': best, 'steps_per_block': n,
+                      'peak_rss_mb': peak_mb}))
 
 
 if __name__ == '__main__':

@@ -4,7 +4,7 @@
 // (model-based, double integrator x = (q, q_dot), A = [[0, I], [dpi/dq,
 // dpi/dq_dot]]); policy 2 x 256 ReLU or tanh; states N(0, 1) and targets
 // N(0, 1), the weights freshly initialised (so most A are unstable: the
-// worst case for the eigenvalue term). One thread. Counters: the samples
+// worst case for the eigenvalue term). One thread (scale_step_threads: 1 or 2). Counters: the samples
 // per step that reached eigvals and that a certificate decided.
 // scripts/bench_scale.sh runs each in its own process (peak memory) beside
 // the Python steps of scripts/bench_scale.py.
@@ -24,14 +24,12 @@ namespace {
 
 using stablebc::loss::LossForm;
 
-// range: nx, ny, batch, activation (0 ReLU, 1 tanh), form (0 bc, 1 model-free, 2 model-based)
-void scale_step(benchmark::State& state) {
-  torch::set_num_threads(1);
-  const int64_t nx = state.range(0), ny = state.range(1), batch = state.range(2);
-  const bool tanh = state.range(3) == 1;
-  const auto form = state.range(4) == 0   ? LossForm::kBC
-                    : state.range(4) == 1 ? LossForm::kModelFree
-                                          : LossForm::kModelBased;
+LossForm form_of(int64_t code) {
+  return code == 0 ? LossForm::kBC : code == 1 ? LossForm::kModelFree : LossForm::kModelBased;
+}
+
+void run_step(benchmark::State& state, int64_t nx, int64_t ny, int64_t batch, bool tanh, LossForm form, int threads) {
+  torch::set_num_threads(threads);
   std::unique_ptr<stablebc::dynamics::Dynamics> dyn;
   if (form == LossForm::kModelBased) dyn = std::make_unique<stablebc::dynamics::DoubleIntegrator>(nx);
   else dyn = std::make_unique<stablebc::dynamics::SingleIntegrator>(nx);
@@ -62,6 +60,11 @@ void scale_step(benchmark::State& state) {
   state.counters["certified_samples"] = certified / steps;
 }
 
+// range: nx, ny, batch, activation (0 ReLU, 1 tanh), form (0 bc, 1 model-free, 2 model-based)
+void scale_step(benchmark::State& state) {
+  run_step(state, state.range(0), state.range(1), state.range(2), state.range(3) == 1, form_of(state.range(4)), 1);
+}
+
 void scale_args(benchmark::internal::Benchmark* b) {
   for (int64_t form : {0, 1, 2})
     for (int64_t act : {0, 1})
@@ -74,5 +77,20 @@ void scale_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"nx", "ny", "batch", "tanh", "form"});
 }
 BENCHMARK(scale_step)->Apply(scale_args)->Unit(benchmark::kMillisecond);
+
+// The same step (ny 3, ReLU) on 1 or 2 threads: what a lone job's second
+// core buys, the screen and eigvals spread over both (loss::spread_eigvals)
+// beside the products' own threading. range: nx, batch, form, threads.
+void scale_step_threads(benchmark::State& state) {
+  run_step(state, state.range(0), 3, state.range(1), false, form_of(state.range(2)), static_cast<int>(state.range(3)));
+}
+void threads_args(benchmark::internal::Benchmark* b) {
+  for (int64_t form : {1, 2})
+    for (int64_t batch : {256, 1024})
+      for (int64_t nx : {14, 32, 64})
+        for (int64_t threads : {1, 2}) b->Args({nx, batch, form, threads});
+  b->ArgNames({"nx", "batch", "form", "threads"});
+}
+BENCHMARK(scale_step_threads)->Apply(threads_args)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
