@@ -143,7 +143,7 @@ RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store) 
     eo.rollouts = o.rollouts;
     eo.seed = r.eval_seed;
     const auto res = task.evaluate(policy, eo);
-    r.tests[test] = {res.mean, res.sem, static_cast<int64_t>(res.scores.size()), res.scores};
+    r.tests[test] = {res.mean, res.sem, static_cast<int64_t>(res.scores.size()), res.scores, res.details};
   }
   r.eval_seconds = seconds_since(eval_start);
   return r;

@@ -24,8 +24,12 @@ std::string RunKey::id() const { return algorithm + "/" + name(); }
 
 void save_record(const RunRecord& r, const std::string& path) {
   json tests = json::object();
-  for (const auto& [test, m] : r.tests)
-    tests[std::to_string(test)] = {{"mean", m.mean}, {"sem", m.sem}, {"n", m.n}, {"scores", m.scores}};
+  for (const auto& [test, m] : r.tests) {
+    json t = {{"mean", m.mean}, {"sem", m.sem}, {"n", m.n}, {"scores", m.scores}};
+    // as [name, value] pairs: the evaluation's order, not the keys' sorted one
+    if (!m.details.empty()) t["details"] = m.details;
+    tests[std::to_string(test)] = t;
+  }
   json j = {{"task", r.task},
             {"algorithm", r.key.algorithm},
             {"demos", r.key.amount},
@@ -82,6 +86,7 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
       t.sem = m.at("sem").get<double>();
       t.n = m.at("n").get<int64_t>();
       t.scores = m.at("scores").get<std::vector<double>>();
+      if (m.contains("details")) t.details = m.at("details").get<std::vector<std::pair<std::string, double>>>();
       // A test is numbered from 1, written without sign or leading zero.
       if (test.empty() || test.size() > 6 || test[0] < '1' || test[0] > '9' ||
           test.find_first_not_of("0123456789") != std::string::npos)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace stablebc::experiments {
@@ -26,6 +27,9 @@ struct TestMetrics {
   double mean = 0, sem = 0;
   int64_t n = 0;
   std::vector<double> scores;
+  /// The evaluation's further figures (tasks::EvalResult::details, e.g. the
+  /// arm's mean final distance), in its order; records before 0.6 have none.
+  std::vector<std::pair<std::string, double>> details;
 };
 
 struct RunRecord {

@@ -202,11 +202,15 @@ TEST(RunRecord, RoundTripAndMismatch) {
   r.key = {"ccil", 5, 3};
   r.data_seed = 1ull << 63;
   r.config_json = "{\"lr\": 0.0001}";
-  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}, {{"zeta", 0.5}, {"alpha", 3.0}}};
+  r.tests[3] = {1.0, 0.0, 1, {1.0}, {}};
   r.blas = "OpenBLAS 0.3.21, core Haswell";
   save_record(r, dir.file("r.json"));
   const auto back = load_record(dir.file("r.json"), "intersection", {"ccil", 5, 3});
   EXPECT_EQ(back.blas, r.blas);
+  EXPECT_EQ(back.tests.at(2).details, r.tests.at(2).details);  // in the evaluation's order
+  EXPECT_TRUE(back.tests.at(3).details.empty());
+  EXPECT_EQ(read_text_file(dir.file("r.json")).find("\"details\": []"), std::string::npos);  // none written when empty
   EXPECT_EQ(back.data_seed, r.data_seed);
   EXPECT_EQ(back.tests.at(2).scores, r.tests.at(2).scores);
   EXPECT_THROW_WITH(load_record(dir.file("r.json"), "intersection", {"ccil", 5, 4}), InputError,
