@@ -1,8 +1,8 @@
 #!/bin/sh
 # What a lone job's second core buys the Stable-BC step (issue 30): for each
 # shape, in one run, stablebc_bench's scale_step_threads on 1 and on 2
-# threads (the screen and eigvals spread over both by loss::spread_eigvals,
-# the products threaded by OpenBLAS) and scripts/bench_scale.py's
+# threads (the products threaded by OpenBLAS; LAPACK's eigvals and the
+# screen on one) and scripts/bench_scale.py's
 # reference-style and functorch steps on 2 threads, each in a process of its
 # own, ROUNDS times in alternation (default 2, the fastest kept). Writes
 # OUT/threads.json and OUT/threads.md atomically after every shape.

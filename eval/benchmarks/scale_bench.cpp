@@ -79,8 +79,8 @@ void scale_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(scale_step)->Apply(scale_args)->Unit(benchmark::kMillisecond);
 
 // The same step (ny 3, ReLU) on 1 or 2 threads: what a lone job's second
-// core buys, the screen and eigvals spread over both (loss::spread_eigvals)
-// beside the products' own threading. range: nx, batch, form, threads.
+// core buys (OpenBLAS threads the products; eigvals and the screen stay on
+// one, see docs/speed.md). range: nx, batch, form, threads.
 void scale_step_threads(benchmark::State& state) {
   run_step(state, state.range(0), 3, state.range(1), false, form_of(state.range(2)), static_cast<int>(state.range(3)));
 }

@@ -1,6 +1,5 @@
 #include "stablebc/loss/eigen_term.h"
 
-#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include <Eigen/Cholesky>
@@ -124,86 +123,47 @@ Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::LL
   return Verdict::kUndecided;
 }
 
-// A sample's certificates (continuous criterion only): decided or undecided.
-struct Certifier {
-  explicit Certifier(int64_t n) : h(n, n), llt(static_cast<Eigen::Index>(n)) {}
-  Verdict verdict(const double* mb, int64_t n) {
-    Verdict v = gershgorin(mb, n);
-    if (v == Verdict::kUndecided) v = symmetric_part(mb, n, h, llt);
-    if (v == Verdict::kUndecided && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) v = Verdict::kStable;
-    return v;
-  }
-  Eigen::MatrixXd h;
-  Eigen::LLT<Eigen::MatrixXd> llt;
-};
-
-// A sample's eigenvalues by Eigen's real Schur form (no eigenvectors).
-struct SchurScreen {
-  explicit SchurScreen(int64_t n) : solver(static_cast<Eigen::Index>(n)), m(n, n) {}
-  SampleScreen classify(const double* mb, int64_t n, const Criterion& c) {
-    m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
-    solver.compute(m, /*computeEigenvectors=*/false);
-    if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample
-      SampleScreen s;
-      s.finite = false;
-      return s;
-    }
-    return screen_eigenvalues(solver.eigenvalues().data(), n, c);
-  }
-  Eigen::EigenSolver<Eigen::MatrixXd> solver;
-  Eigen::MatrixXd m;
-};
-
-// Samples a thread takes at a time in the screen's loops: each costs
-// microseconds, so that a loop is only split over the threads a caller has
-// (at::get_num_threads) when it is long enough to pay for the split.
-constexpr int64_t kScreenGrain = 8;
-
 // `m` holds the matrices whose eigenvalues are classified (A, or I + dt A).
-// The samples are independent: the certificates and the Schur forms run
-// over at::get_num_threads() threads, with the same verdicts however many
-// (the probe below decides on the first kProbe undecided in sample order).
 std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c, bool allow_unscreened = true) {
   torch::NoGradGuard no_grad;
   const int64_t batch = m_in.size(0), n = m_in.size(1);
   auto md = m_in.detach().to(torch::kFloat64).contiguous();
   const double* p = md.data_ptr<double>();
   std::vector<SampleScreen> out(static_cast<size_t>(batch));
-  // Larger matrices: Eigen's real Schur (no eigenvectors), one solver per
-  // thread reused for its samples; for these sizes several times cheaper
-  // than LAPACK's geev through torch. The screen only classifies: the
+  // Larger matrices: Eigen's real Schur (no eigenvectors) with one solver
+  // reused for the batch; for these sizes several times cheaper than
+  // LAPACK's geev through torch. The screen only classifies: the
   // differentiable eigenvalues still come from torch::linalg::eigvals.
-  std::vector<char> pending(static_cast<size_t>(batch), 0);  // needs the Schur form
-  at::parallel_for(0, batch, kScreenGrain, [&](int64_t begin, int64_t end) {
-    Certifier certifier(n);
-    for (int64_t b = begin; b < end; ++b) {
-      const double* mb = p + b * n * n;
-      out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
-      if (!out[b].finite) continue;
-      if (n == 2) {
-        out[b] = screen_2x2(mb, c);
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd m(n, n), h(n, n);
+  Eigen::LLT<Eigen::MatrixXd> llt(static_cast<Eigen::Index>(n));
+  std::vector<int64_t> undecided;
+  for (int64_t b = 0; b < batch; ++b) {
+    const double* mb = p + b * n * n;
+    out[b].finite = std::all_of(mb, mb + n * n, [](double v) { return std::isfinite(v); });
+    if (!out[b].finite) continue;
+    if (n == 2) {
+      out[b] = screen_2x2(mb, c);
+      continue;
+    }
+    if (!c.discrete) {
+      // Certified stable: no unstable eigenvalue, no further part. Certified
+      // all unstable: the trace is the term (eigen_term). Else the Routh test
+      // (n <= 16, exact up to its rounding bound) and finally the Schur form.
+      Verdict v = gershgorin(mb, n);
+      if (v == Verdict::kUndecided) v = symmetric_part(mb, n, h, llt);
+      if (v == Verdict::kUndecided && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) v = Verdict::kStable;
+      if (v != Verdict::kUndecided) {
+        out[b].certified = true;
+        if (v == Verdict::kAllUnstable) {
+          out[b].positive = n;
+          out[b].gap = std::numeric_limits<double>::infinity();  // not needed: the trace route
+        }
         continue;
       }
-      if (!c.discrete) {
-        // Certified stable: no unstable eigenvalue, no further part. Certified
-        // all unstable: the trace is the term (eigen_term). Else the Routh test
-        // (n <= 16, exact up to its rounding bound) and finally the Schur form.
-        const Verdict v = certifier.verdict(mb, n);
-        if (v != Verdict::kUndecided) {
-          out[b].certified = true;
-          if (v == Verdict::kAllUnstable) {
-            out[b].positive = n;
-            out[b].gap = std::numeric_limits<double>::infinity();  // not needed: the trace route
-          }
-          continue;
-        }
-      }
-      pending[b] = 1;
     }
-  });
-  std::vector<int64_t> undecided;
-  for (int64_t b = 0; b < batch; ++b)
-    if (pending[b]) undecided.push_back(b);
+    undecided.push_back(b);
+  }
   // The undecided samples: a Schur form each (about a third of what the
   // differentiable eigvals costs) classifies them, so that only the mixed
   // ones reach eigvals. When nearly all are mixed (a freshly initialised
@@ -216,122 +176,26 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c, 
   constexpr size_t kProbe = 16;
   constexpr int64_t kAlwaysScreenUpTo = 6;
   const bool may_skip = allow_unscreened && !c.discrete && n > kAlwaysScreenUpTo && undecided.size() > kProbe;
-  const size_t probed = may_skip ? kProbe : undecided.size();
-  const auto schur = [&](size_t from, size_t to) {
-    at::parallel_for(static_cast<int64_t>(from), static_cast<int64_t>(to), kScreenGrain,
-                     [&](int64_t begin, int64_t end) {
-                       SchurScreen solver(n);
-                       for (int64_t k = begin; k < end; ++k) {
-                         const int64_t b = undecided[static_cast<size_t>(k)];
-                         out[b] = solver.classify(p + b * n * n, n, c);
-                       }
-                     });
-  };
-  schur(0, probed);
-  if (probed == undecided.size()) return out;
   size_t mixed_in_probe = 0;
-  for (size_t k = 0; k < probed; ++k) {
-    const auto& s = out[undecided[k]];
-    mixed_in_probe += s.finite && s.positive > 0 && s.positive < n;
-  }
-  if (4 * mixed_in_probe >= 3 * kProbe) {
-    for (size_t r = probed; r < undecided.size(); ++r) out[undecided[r]].direct = true;
-  } else {
-    schur(probed, undecided.size());
+  for (size_t k = 0; k < undecided.size(); ++k) {
+    const int64_t b = undecided[k];
+    if (may_skip && k == kProbe && 4 * mixed_in_probe >= 3 * kProbe) {
+      for (size_t r = k; r < undecided.size(); ++r) out[undecided[r]].direct = true;
+      break;
+    }
+    const double* mb = p + b * n * n;
+    m = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(mb, n, n);
+    solver.compute(m, /*computeEigenvectors=*/false);
+    if (solver.info() != Eigen::Success) {  // QR did not converge: treat like a non-finite sample
+      out[b].finite = false;
+      continue;
+    }
+    const auto& eig = solver.eigenvalues();
+    out[b] = screen_eigenvalues(eig.data(), n, c);
+    mixed_in_probe += out[b].positive > 0 && out[b].positive < n;
   }
   return out;
 }
-
-// The fewest matrices a thread takes in spread_eigvals: below that, one
-// LAPACK call for the lot (a thread's start costs about one small geev).
-constexpr int64_t kEigvalsGrain = 4;
-
-// Splits [0, count) into at most `parts` contiguous ranges of at least `grain`.
-std::vector<std::pair<int64_t, int64_t>> ranges_of(int64_t count, int64_t parts, int64_t grain) {
-  parts = std::max<int64_t>(1, std::min(parts, count / std::max<int64_t>(1, grain)));
-  std::vector<std::pair<int64_t, int64_t>> r;
-  for (int64_t i = 0; i < parts; ++i) r.emplace_back(count * i / parts, count * (i + 1) / parts);
-  return r;
-}
-
-// torch::linalg::eigvals with its forward and its backward split over the
-// threads a caller has: each thread one LAPACK geev per matrix of its share
-// and, in backward, the same gradient as eigvals' own (V^-H diag(gL) V^H,
-// the real part for a real input), per share. LAPACK's routines work on one
-// matrix at a time, so a batched call runs them one after another on one
-// core however many the process has.
-class SpreadEigvals : public torch::autograd::Function<SpreadEigvals> {
- public:
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& m, int64_t parts) {
-    const auto shares = ranges_of(m.size(0), parts, kEigvalsGrain);
-    std::vector<torch::Tensor> values(shares.size()), vectors(shares.size());
-    at::parallel_for(0, static_cast<int64_t>(shares.size()), 1, [&](int64_t begin, int64_t end) {
-      torch::NoGradGuard no_grad;  // grad mode is thread-local: off here as in the caller's forward
-      for (int64_t i = begin; i < end; ++i) {
-        const auto [from, to] = shares[static_cast<size_t>(i)];
-        std::tie(values[i], vectors[i]) = torch::linalg::eig(m.slice(0, from, to));
-      }
-    });
-    auto l = torch::cat(values), v = torch::cat(vectors);
-    ctx->save_for_backward({v, m});
-    ctx->saved_data["parts"] = parts;
-    ctx->saved_data["real"] = !m.is_complex();
-    return l;
-  }
-
-  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
-                                                 torch::autograd::variable_list grads) {
-    const auto v = ctx->get_saved_variables()[0];
-    const auto& gl = grads[0];
-    const bool real = ctx->saved_data["real"].toBool();
-    const auto gradient = [&](int64_t from, int64_t to) {
-      const auto vh = v.slice(0, from, to).mH();
-      auto g = torch::linalg::solve(vh, gl.slice(0, from, to).unsqueeze(-1) * vh, /*left=*/true);
-      return real ? torch::real(g).contiguous() : g;
-    };
-    // A graph of the gradient asked for (create_graph): the saved V is a
-    // constant here, but the second derivative needs V's own dependence on
-    // the input; eigvals again, on the whole batch in this thread, gives it.
-    if (torch::GradMode::is_enabled()) {
-      const auto m = ctx->get_saved_variables()[1];
-      const auto again = torch::linalg::eigvals(m);
-      return {torch::autograd::grad({again}, {m}, {gl}, /*retain_graph=*/true, /*create_graph=*/true)[0],
-              torch::Tensor()};
-    }
-    const auto shares = ranges_of(v.size(0), ctx->saved_data["parts"].toInt(), kEigvalsGrain);
-    std::vector<torch::Tensor> ga(shares.size());
-    at::parallel_for(0, static_cast<int64_t>(shares.size()), 1, [&](int64_t begin, int64_t end) {
-      torch::NoGradGuard no_grad;
-      for (int64_t i = begin; i < end; ++i) {
-        const auto [from, to] = shares[static_cast<size_t>(i)];
-        ga[i] = gradient(from, to);
-      }
-    });
-    return {torch::cat(ga), torch::Tensor()};
-  }
-};
-
-}  // namespace
-
-torch::Tensor spread_eigvals(const torch::Tensor& m, int64_t threads) {
-  TORCH_CHECK(m.dim() == 3 && m.size(1) == m.size(2), "spread_eigvals: expected [B, n, n], got ", m.sizes());
-  if (threads <= 0) threads = at::get_num_threads();
-  if (threads <= 1 || m.size(0) < 2 * kEigvalsGrain || at::in_parallel_region()) return torch::linalg::eigvals(m);
-  if (!(m.requires_grad() && torch::GradMode::is_enabled())) {
-    torch::NoGradGuard no_grad;
-    const auto shares = ranges_of(m.size(0), threads, kEigvalsGrain);
-    std::vector<torch::Tensor> values(shares.size());
-    at::parallel_for(0, static_cast<int64_t>(shares.size()), 1, [&](int64_t begin, int64_t end) {
-      torch::NoGradGuard worker_no_grad;
-      for (int64_t i = begin; i < end; ++i)
-        values[i] = torch::linalg::eigvals(m.slice(0, shares[i].first, shares[i].second));
-    });
-    return torch::cat(values);
-  }
-  return SpreadEigvals::apply(m, threads);
-}
-
-namespace {
 
 template <typename T>
 int64_t count_nonfinite_samples(const T* g, int64_t batch, int64_t per_sample, std::vector<char>& bad) {
@@ -409,7 +273,7 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
     try {
-      direct_eig = spread_eigvals(direct_m);
+      direct_eig = torch::linalg::eigvals(direct_m);
     } catch (const c10::Error&) {
       // LAPACK did not converge on one of them: screen them all after all
       // (Eigen's QR marks the one that fails as non-finite, as before).
@@ -473,7 +337,7 @@ EigenTerm eigen_term(const torch::Tensor& a, const EigenTermOptions& options) {
           [zeroed](torch::Tensor grad) { return zero_nonfinite_samples(grad, zeroed.get()); });
     }
     out.eigvals_samples += static_cast<int64_t>(mixed.size());
-    const auto eig = spread_eigvals(mixed_m);
+    const auto eig = torch::linalg::eigvals(mixed_m);
     auto eig_part = discrete ? torch::relu(torch::abs(eig) - criterion.radius).sum()
                              : torch::relu(torch::real(eig)).sum();
     value = value.defined() ? value + eig_part : eig_part;

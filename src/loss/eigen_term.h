@@ -56,16 +56,6 @@ struct EigenTerm {
 /// to *zeroed. The backward hook of eigen_term, exposed for tests.
 torch::Tensor zero_nonfinite_samples(const torch::Tensor& grad, int64_t* zeroed);
 
-/// torch::linalg::eigvals of m [B, n, n], its forward and (when m requires
-/// grad) its backward split over `threads` threads (0: at::get_num_threads()),
-/// each taking a contiguous share of the batch: LAPACK decomposes one matrix
-/// at a time, so one batched call keeps one core busy however many there
-/// are. The values are those of eigvals on the whole batch; the gradient is
-/// eigvals' own formula per share (equal to 1e-12 relative in the tests). One
-/// thread, a batch under 8 or a call from inside a parallel region: eigvals
-/// itself. eigen_term calls it for every sample it sends to eigvals.
-torch::Tensor spread_eigvals(const torch::Tensor& m, int64_t threads = 0);
-
 /// a [B, n, n]. Only the unstable samples contribute to the value and the
 /// gradient (ReLU is zero elsewhere). Continuous: each sample is first
 /// screened by certificates (Gershgorin discs, the Cholesky factorisation of

@@ -1,10 +1,8 @@
 #include <gtest/gtest.h>
-#include <ATen/Parallel.h>
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 
 #include "stablebc/models/policy.h"
 #include "stablebc/loss/eigen_term.h"
@@ -22,10 +20,6 @@ struct Evaluated {
   torch::Tensor grad;
   EigenTerm term;
 };
-
-std::string fmt_trace(int64_t n, torch::ScalarType dtype) {
-  return "n = " + std::to_string(n) + (dtype == torch::kFloat64 ? ", float64" : ", float32");
-}
 
 Evaluated evaluate(const torch::Tensor& a, const EigenTermOptions& opt = {}) {
   auto leaf = a.detach().to(torch::kFloat64).clone().requires_grad_(true);
@@ -238,108 +232,6 @@ TEST(EigenTerm, MeanReductionDividesByBatch) {
   EigenTermOptions opt;
   opt.reduction = Reduction::kMean;
   EXPECT_NEAR(evaluate(a, opt).value, 0.75, 1e-14);
-}
-
-// ---- two threads: the screen and eigvals spread over them -------------------
-
-// Sets ATen's thread count for a scope and restores it.
-class Threads {
- public:
-  explicit Threads(int n) : before_(at::get_num_threads()) { at::set_num_threads(n); }
-  ~Threads() { at::set_num_threads(before_); }
-
- private:
-  int before_;
-};
-
-TEST(SpreadEigvals, ValuesAndGradientEqualEigvalsOnTheWholeBatch) {
-  // A loss of every real and imaginary part with random weights, so that every
-  // entry of the eigenvalues' gradient is exercised, not only ReLU's ones.
-  auto gen = models::make_generator(31);
-  Threads two(2);
-  for (int64_t n : {3, 14, 40}) {
-    for (auto dtype : {torch::kFloat64, torch::kFloat32}) {
-      SCOPED_TRACE(fmt_trace(n, dtype));
-      const int64_t batch = 37;  // shares of 18 and 19
-      const auto a = torch::randn({batch, n, n}, gen, torch::kFloat64).to(dtype);
-      const auto wr = torch::randn({batch, n}, gen, torch::kFloat64).to(dtype);
-      const auto wi = torch::randn({batch, n}, gen, torch::kFloat64).to(dtype);
-      const auto run = [&](bool spread) {
-        auto leaf = a.clone().requires_grad_(true);
-        const auto e = spread ? spread_eigvals(leaf, 2) : torch::linalg::eigvals(leaf);
-        // eigenvalues come in no fixed order: sorted by (real, imaginary) part first
-        const auto order = torch::argsort(torch::real(e) * 1e3 + torch::imag(e), /*dim=*/int64_t{-1}, /*descending=*/false);
-        const auto sorted = e.gather(-1, order);
-        (torch::real(sorted) * wr + torch::imag(sorted) * wi).sum().backward();
-        return std::make_pair(sorted.detach(), leaf.grad());
-      };
-      const auto [plain_e, plain_g] = run(false);
-      const auto [spread_e, spread_g] = run(true);
-      const bool any_nan = spread_g.isnan().any().item<bool>();
-      EXPECT_FALSE(any_nan);
-      const double tol = dtype == torch::kFloat64 ? 1e-12 : 1e-5;
-      EXPECT_TRUE(torch::equal(spread_e, plain_e));  // the same geev on the same matrices
-      EXPECT_TRUE(all_close(spread_g, plain_g, tol, tol));
-    }
-  }
-}
-
-TEST(SpreadEigvals, SmallBatchesOneThreadAndNoGradientTakeThePlainRoute) {
-  auto gen = models::make_generator(32);
-  const auto a = torch::randn({6, 5, 5}, gen, torch::kFloat64);
-  Threads two(2);
-  EXPECT_TRUE(torch::equal(spread_eigvals(a, 2), torch::linalg::eigvals(a)));      // under 8: one call
-  const auto b = torch::randn({20, 5, 5}, gen, torch::kFloat64);
-  EXPECT_TRUE(torch::equal(spread_eigvals(b, 2), torch::linalg::eigvals(b)));      // no gradient, in shares
-  EXPECT_TRUE(torch::equal(spread_eigvals(b, 1), torch::linalg::eigvals(b)));      // one thread
-  EXPECT_THROW(spread_eigvals(torch::zeros({4, 3, 2}, torch::kFloat64), 2), c10::Error);
-}
-
-TEST(SpreadEigvals, SecondOrderGradientIsBuiltWhenAskedFor) {
-  // create_graph: the backward builds its graph in the calling thread, so a
-  // gradient of the gradient exists and equals eigvals' own.
-  auto gen = models::make_generator(33);
-  Threads two(2);
-  const auto a = torch::randn({16, 4, 4}, gen, torch::kFloat64);
-  const auto second = [&](bool spread) {
-    auto leaf = a.clone().requires_grad_(true);
-    const auto e = spread ? spread_eigvals(leaf, 2) : torch::linalg::eigvals(leaf);
-    const auto g = torch::autograd::grad({torch::real(e).pow(2).sum()}, {leaf}, {}, true, true)[0];
-    return torch::autograd::grad({g.pow(2).sum()}, {leaf})[0];
-  };
-  EXPECT_TRUE(all_close(second(true), second(false), 1e-10, 1e-10));
-}
-
-TEST(EigenTerm, TwoThreadsGiveTheOneThreadTerm) {
-  // The same samples certified, screened and sent to eigvals, the same value
-  // and gradient, on one thread and on two, for sizes with and without the
-  // Routh test and with the unscreened route.
-  auto gen = models::make_generator(34);
-  for (int64_t n : {7, 14, 32}) {
-    SCOPED_TRACE(n);
-    const auto mixed = torch::randn({100, n, n}, gen, torch::kFloat64) / std::sqrt(n) +
-                       torch::diag(torch::linspace(-3, 0.5, n, torch::kFloat64));
-    const auto stable = -torch::eye(n, torch::kFloat64).expand({60, n, n}) +
-                        0.05 * torch::randn({60, n, n}, gen, torch::kFloat64);
-    for (const auto& a : {mixed, torch::cat({stable, mixed.slice(0, 0, 20)})}) {
-      Evaluated one, two;
-      {
-        Threads t(1);
-        one = evaluate(a);
-      }
-      {
-        Threads t(2);
-        two = evaluate(a);
-      }
-      EXPECT_GT(one.term.eigvals_samples, 8);
-      EXPECT_EQ(two.term.eigvals_samples, one.term.eigvals_samples);
-      EXPECT_EQ(two.term.certified_samples, one.term.certified_samples);
-      EXPECT_EQ(two.term.unstable_samples, one.term.unstable_samples);
-      EXPECT_EQ(two.term.positive_eigs, one.term.positive_eigs);
-      EXPECT_NEAR(two.value, one.value, 1e-12 * std::max(1.0, one.value));
-      EXPECT_TRUE(all_close(two.grad, one.grad, 1e-12, 1e-12));
-    }
-  }
 }
 
 // ---- the discrete criterion: ReLU(|eig(I + dt A)| - (1 - margin)) ----------
