@@ -107,6 +107,41 @@ std::vector<PaperPoint> read_paper_curve(const std::string& path) {
   return points;
 }
 
+namespace {
+
+// The evaluations' further figures (a record's details), mean +- SEM over
+// repetitions per algorithm, amount and test: what a success rate alone
+// does not say (the arm's final distance, clearance and touches). Empty when
+// no record has any (every record before 0.6).
+std::string details_markdown(const std::vector<std::string>& algs, const std::vector<RunRecord>& records) {
+  std::vector<std::string> names;  // in the order the evaluations give them
+  // (algorithm, amount, test) -> name -> one value per repetition (NaN left out)
+  std::map<std::tuple<std::string, int64_t, int>, std::map<std::string, std::vector<double>>> values;
+  for (const auto& r : records)
+    for (const auto& [test, m] : r.tests)
+      for (const auto& [name, value] : m.details) {
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+        if (std::isfinite(value)) values[{r.key.algorithm, r.key.amount, test}][name].push_back(value);
+      }
+  if (names.empty()) return "";
+  std::vector<std::string> header = {"algorithm", "demos", "test"};
+  header.insert(header.end(), names.begin(), names.end());
+  MarkdownTable table(header);
+  for (const auto& a : algs)
+    for (const auto& [cell, by_name] : values) {
+      if (std::get<0>(cell) != a) continue;
+      std::vector<std::string> row = {a, std::to_string(std::get<1>(cell)), std::to_string(std::get<2>(cell))};
+      for (const auto& name : names) {
+        const auto it = by_name.find(name);
+        row.push_back(it == by_name.end() ? "-" : mean_sem_significant(stats::mean(it->second), stats::sem(it->second)));
+      }
+      table.row(row);
+    }
+  return "\n## Further figures of the evaluations (mean +- SEM over repetitions)\n\n" + table.str();
+}
+
+}  // namespace
+
 std::vector<SummaryRow> summarize(const std::vector<RunRecord>& records) {
   std::vector<SummaryRow> rows;
   for (const auto& [cell, by_rep] : by_cell(records)) {
@@ -180,6 +215,7 @@ std::string summary_markdown(const tasks::Task& task, const std::vector<SummaryR
     }
   if (!tt.empty()) s += "\n## Paired t-tests (over repetitions)\n\n" + tt.str();
   s += anovas_markdown(task, algs, tests, demos, cells);
+  s += details_markdown(algs, records);
   return s;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -26,8 +27,14 @@ void save_record(const RunRecord& r, const std::string& path) {
   json tests = json::object();
   for (const auto& [test, m] : r.tests) {
     json t = {{"mean", m.mean}, {"sem", m.sem}, {"n", m.n}, {"scores", m.scores}};
-    // as [name, value] pairs: the evaluation's order, not the keys' sorted one
-    if (!m.details.empty()) t["details"] = m.details;
+    // as [name, value] pairs: the evaluation's order, not the keys' sorted
+    // one; a figure with no value (NaN: e.g. no rollout reached the goal) as null
+    if (!m.details.empty()) {
+      json details = json::array();
+      for (const auto& [name, value] : m.details)
+        details.push_back({name, std::isfinite(value) ? json(value) : json(nullptr)});
+      t["details"] = details;
+    }
     tests[std::to_string(test)] = t;
   }
   json j = {{"task", r.task},
@@ -86,7 +93,14 @@ RunRecord load_record(const std::string& path, const std::string& task, const Ru
       t.sem = m.at("sem").get<double>();
       t.n = m.at("n").get<int64_t>();
       t.scores = m.at("scores").get<std::vector<double>>();
-      if (m.contains("details")) t.details = m.at("details").get<std::vector<std::pair<std::string, double>>>();
+      if (m.contains("details"))
+        for (const auto& d : m.at("details")) {
+          if (!d.is_array() || d.size() != 2 || !d[0].is_string() || !(d[1].is_number() || d[1].is_null()))
+            throw InputError(fmt::format("{}: corrupt run record (test {} has a detail that is not [name, number "
+                                         "or null]); delete it to run this configuration again",
+                                         path, test));
+          t.details.emplace_back(d[0].get<std::string>(), d[1].is_null() ? std::nan("") : d[1].get<double>());
+        }
       // A test is numbered from 1, written without sign or leading zero.
       if (test.empty() || test.size() > 6 || test[0] < '1' || test[0] > '9' ||
           test.find_first_not_of("0123456789") != std::string::npos)

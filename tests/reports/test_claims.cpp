@@ -40,7 +40,7 @@ RunRecord record(const std::string& task, const std::string& alg, int64_t demos,
   for (size_t t = 0; t < means.size(); ++t) {
     const auto k = rep * 7 + static_cast<int64_t>(t) * 3 + demos + 2 * static_cast<int64_t>(alg.size());
     const double wobble = 0.05 * static_cast<double>(k % 5);
-    r.tests[static_cast<int>(t) + 1] = {means[t] + wobble, 0.1, 10, std::vector<double>(10, means[t] + wobble)};
+    r.tests[static_cast<int>(t) + 1] = {means[t] + wobble, 0.1, 10, std::vector<double>(10, means[t] + wobble), {}};
   }
   return r;
 }

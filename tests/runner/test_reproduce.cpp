@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "stablebc/runner/run_record.h"
 #include "stablebc/tasks/intersection_task.h"
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/tasks/task.h"
 #include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
@@ -202,13 +204,17 @@ TEST(RunRecord, RoundTripAndMismatch) {
   r.key = {"ccil", 5, 3};
   r.data_seed = 1ull << 63;
   r.config_json = "{\"lr\": 0.0001}";
-  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}, {{"zeta", 0.5}, {"alpha", 3.0}}};
+  r.tests[2] = {-12.5, 0.25, 2, {-12.25, -12.75}, {{"zeta", 0.5}, {"alpha", 3.0}, {"time_to_goal", std::nan("")}}};
   r.tests[3] = {1.0, 0.0, 1, {1.0}, {}};
   r.blas = "OpenBLAS 0.3.21, core Haswell";
   save_record(r, dir.file("r.json"));
   const auto back = load_record(dir.file("r.json"), "intersection", {"ccil", 5, 3});
   EXPECT_EQ(back.blas, r.blas);
-  EXPECT_EQ(back.tests.at(2).details, r.tests.at(2).details);  // in the evaluation's order
+  ASSERT_EQ(back.tests.at(2).details.size(), 3u);  // in the evaluation's order
+  EXPECT_EQ(back.tests.at(2).details[0], r.tests.at(2).details[0]);
+  EXPECT_EQ(back.tests.at(2).details[1], r.tests.at(2).details[1]);
+  EXPECT_EQ(back.tests.at(2).details[2].first, "time_to_goal");
+  EXPECT_TRUE(std::isnan(back.tests.at(2).details[2].second));  // written as null, read back as NaN
   EXPECT_TRUE(back.tests.at(3).details.empty());
   EXPECT_EQ(read_text_file(dir.file("r.json")).find("\"details\": []"), std::string::npos);  // none written when empty
   EXPECT_EQ(back.data_seed, r.data_seed);
@@ -219,13 +225,37 @@ TEST(RunRecord, RoundTripAndMismatch) {
                     "task 'intersection'");
 }
 
+TEST(Summary, TheEvaluationsFurtherFiguresAreSummarisedPerCell) {
+  // Two repetitions of one cell with details (one NaN, left out), another
+  // cell without: a table of mean +- SEM in the evaluations' order; none
+  // when no record has details.
+  const auto task = tasks::make_task("intersection");
+  const auto record = [](const std::string& alg, int64_t rep, std::vector<std::pair<std::string, double>> details) {
+    RunRecord r;
+    r.task = "intersection";
+    r.key = {alg, 5, rep};
+    r.tests[1] = {1.0, 0.0, 1, {1.0}, std::move(details)};
+    return r;
+  };
+  const std::vector<RunRecord> records = {record("bc", 0, {{"zeta_m", 0.25}, {"alpha", std::nan("")}}),
+                                          record("bc", 1, {{"zeta_m", 0.75}, {"alpha", 4.0}}),
+                                          record("stable_bc", 0, {})};
+  const auto md = summary_markdown(*task, summarize(records), records);
+  EXPECT_NE(md.find("## Further figures of the evaluations"), std::string::npos) << md;
+  EXPECT_NE(md.find("| algorithm | demos | test | zeta_m | alpha |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| bc | 5 | 1 | 0.5 +- 0.25 | 4 +- 0 |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| stable_bc | 5 | 1 |"), md.rfind("| stable_bc | 5 | 1 |")) << md;  // only in the main table
+  const std::vector<RunRecord> plain = {record("bc", 0, {})};
+  EXPECT_EQ(summary_markdown(*task, summarize(plain), plain).find("Further figures"), std::string::npos);
+}
+
 TEST(RunRecord, AnEditedOrDamagedRecordIsRefused) {
   TempDir dir;
   RunRecord r;
   r.task = "intersection";
   r.key = {"bc", 5, 0};
   r.config_json = "{}";
-  r.tests[1] = {-12.5, 0.25, 2, {-12.25, -12.75}};
+  r.tests[1] = {-12.5, 0.25, 2, {-12.25, -12.75}, {}};
   save_record(r, dir.file("r.json"));
   std::string text = read(dir.file("r.json"));
   const auto at = text.find("-12.25");
@@ -242,12 +272,12 @@ TEST(RunRecord, ATestMustBeNumberedFromOneAndHoldItsNScores) {
   r.task = "intersection";
   r.key = {"bc", 5, 0};
   r.config_json = "{}";
-  r.tests[-7] = {-12.5, 0.25, 2, {-12.25, -12.75}};  // hashed as written: only the checks below refuse it
+  r.tests[-7] = {-12.5, 0.25, 2, {-12.25, -12.75}, {}};  // hashed as written: only the checks below refuse it
   save_record(r, dir.file("neg.json"));
   EXPECT_THROW_WITH(load_record(dir.file("neg.json"), "intersection", {"bc", 5, 0}), InputError, "neg.json",
                     "test key '-7' is not a test number from 1");
   r.tests.clear();
-  r.tests[1] = {-12.5, 0.25, 3, {-12.25, -12.75}};
+  r.tests[1] = {-12.5, 0.25, 3, {-12.25, -12.75}, {}};
   save_record(r, dir.file("n.json"));
   EXPECT_THROW_WITH(load_record(dir.file("n.json"), "intersection", {"bc", 5, 0}), InputError, "n.json",
                     "test 1 says n = 3 but holds 2 scores");
