@@ -23,6 +23,7 @@ struct EvalArgs {
   std::string policy;
   tasks::EvalOptions eval;
   int64_t player = 0;
+  bool expert = false;
   std::string runtime = "torchscript";
   bool json = false;
 };
@@ -41,21 +42,31 @@ void run_eval(const EvalArgs& a) {
   auto options = a.eval;
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
   const auto* subjects = task->subject_recordings();
+  const auto* expert = task->expert_evaluation();
   if (a.player > 0 && !subjects) throw UsageError("--player is for --task air_hockey (its simulated players)");
-  if (a.player > 0 && !a.policy.empty()) throw UsageError("give --policy or --player, not both");
-  if (a.player == 0 && a.policy.empty()) throw UsageError("--policy is required (air_hockey: or --player K)");
+  if (a.expert && !expert)
+    throw UsageError("--expert is for --task arm and arm_acceleration (task " + task->name() +
+                     " has no scripted expert to roll out)");
+  if ((a.player > 0) + a.expert + !a.policy.empty() > 1) throw UsageError("give one of --policy, --player and --expert");
+  if (a.player == 0 && !a.expert && a.policy.empty())
+    throw UsageError("--policy is required (air_hockey: or --player K; arm: or --expert)");
   std::unique_ptr<models::ExportedPolicy> policy;
-  if (a.player > 0 && a.runtime != "torchscript") throw UsageError("--runtime is for --policy, not --player");
-  if (a.player == 0) {
+  if ((a.player > 0 || a.expert) && a.runtime != "torchscript")
+    throw UsageError("--runtime is for --policy, not --player or --expert");
+  if (!a.policy.empty()) {
     policy = std::make_unique<models::ExportedPolicy>(a.policy);
     if (a.runtime == "runtime") policy->set_backend(models::runtime_backend(*policy));
     if (a.runtime == "onnx") policy->set_backend(models::onnx_backend(*policy));
   }
-  const auto r = policy ? task->evaluate(*policy, options) : subjects->evaluate_subject(a.player - 1, options);
+  const auto r = policy     ? task->evaluate(*policy, options)
+                 : a.expert ? expert->evaluate_expert(options)
+                            : subjects->evaluate_subject(a.player - 1, options);
+  const std::string who = policy ? policy->info().algorithm : a.expert ? "expert" : fmt::format("player {}", a.player);
   if (a.json) {
-    nlohmann::json j = {{"task", task->name()},   {"policy", a.policy},
-                        {"algorithm", policy ? policy->info().algorithm : fmt::format("player {}", a.player)},
-                        {"runtime", policy ? policy->backend_name() : "simulated player"},
+    nlohmann::json j = {{"task", task->name()},
+                        {"policy", a.policy.empty() ? nlohmann::json(nullptr) : nlohmann::json(a.policy)},
+                        {"algorithm", who},
+                        {"runtime", policy ? policy->backend_name() : a.expert ? "scripted expert" : "simulated player"},
                         {"test_case", r.test_case}, {"test_name", r.test_name},
                         {"rollouts", options.rollouts}, {"seed", a.eval.seed},
                         {"metric", task->test_metric(r.test_case)}, {"mean", r.mean},
@@ -66,7 +77,7 @@ void run_eval(const EvalArgs& a) {
   }
   std::cout << fmt::format("{} test {} ({}), {} rollouts{}: {} {:.3f} +- {:.3f} (mean +- SEM; {} is better)\n",
                            task->name(), r.test_case, r.test_name, r.scores.size(),
-                           policy ? " through " + policy->backend_name() : "", task->test_metric(r.test_case),
+                           policy ? " through " + policy->backend_name() : " of the " + who, task->test_metric(r.test_case),
                            r.mean, r.sem, task->test_lower_is_better(r.test_case) ? "lower" : "higher");
   for (const auto& [key, value] : r.details) std::cout << fmt::format("  {}: {:.4g}\n", key, value);
   if (!a.eval.plot_path.empty()) std::cout << "wrote " << a.eval.plot_path << "\n";
@@ -82,6 +93,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--policy", a->policy, "Exported policy (policy.pt)");
   cmd->add_option("--player", a->player, "Air hockey: evaluate simulated player K (1-10) instead of a policy")
       ->check(CLI::Range(1, 10));
+  cmd->add_flag("--expert", a->expert,
+                "Arm: roll out the scripted demonstrator (no noise, no style) instead of a policy, in the same "
+                "test protocol");
   cmd->add_option("--test-case", a->eval.test_case,
                   "Test condition (intersection: 1, 2, 3; quadrotor, visual: 1; air_hockey: 1 hits, "
                   "2 direction changes, 3 hits from the demonstrations' launches; arm, arm_acceleration: 1 as trained, "

@@ -31,6 +31,10 @@ expect_usage_error("--set: unknown key 'bogus'" sweep --task intersection --para
 # inspect: one policy on a dataset, or a whole results folder, not both.
 expect_usage_error("needs --policy and --data" inspect --policy p.pt)
 expect_usage_error("--results takes no --policy" inspect --results . --policy p.pt)
+# eval: one thing to roll out, and the scripted expert only where a task has one.
+expect_usage_error("--expert is for --task arm" eval --task intersection --expert)
+expect_usage_error("give one of --policy, --player and --expert" eval --task arm --expert --policy p.pt)
+expect_usage_error("--runtime is for --policy" eval --task arm --expert --runtime onnx)
 
 # predict never writes over its own input.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/own_input.csv "x0,x1,y0,y1\n1,2,3,4\n")

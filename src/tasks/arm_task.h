@@ -39,9 +39,9 @@ struct ArmTaskConfig {
   /// Test 2: every joint offset by U(outside_min, outside_max) rad with a random sign.
   double outside_min = 0.35, outside_max = 0.55;
   /// Goals of the demonstrations and of tests 1-3.
-  Box3 goal_box{{0.40, -0.25, 0.20}, {0.60, 0.25, 0.50}};
+  Box3 goal_box{{0.50, -0.12, 0.20}, {0.65, 0.12, 0.35}};
   /// Test 4: goals in this box but outside goal_box, within `reach` of the shoulder.
-  Box3 wide_box{{0.28, -0.42, 0.12}, {0.72, 0.42, 0.65}};
+  Box3 wide_box{{0.41, -0.24, 0.13}, {0.73, 0.24, 0.45}};
   double reach = 0.80;
   /// The obstacle: with this probability near the straight tool path (centre
   /// within near_offset of it), otherwise far_offset_min..far_offset_max away.
@@ -79,7 +79,7 @@ struct ArmOutcome {
   bool success = false;
 };
 
-class ArmTask final : public Task, public RoundCollection {
+class ArmTask final : public Task, public RoundCollection, public ExpertEvaluation {
  public:
   explicit ArmTask(envs::ArmMode mode, ArmTaskConfig config = {});
 
@@ -98,7 +98,8 @@ class ArmTask final : public Task, public RoundCollection {
   training::TrainRunConfig train_defaults() const override;
   EvalResult evaluate(models::ExportedPolicy& policy, const EvalOptions& options) const override;
   /// The expert itself in the policies' test protocol (its intended actions).
-  EvalResult evaluate_expert(const EvalOptions& options) const;
+  EvalResult evaluate_expert(const EvalOptions& options) const override;
+  const ExpertEvaluation* expert_evaluation() const override { return this; }
 
   const RoundCollection* round_collection() const override;
   std::vector<int64_t> rounds_for(int64_t demos) const override;

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// What some tasks offer beyond the Task interface. A task returns a pointer to
-/// itself from Task::subject_recordings(), round_collection() or
-/// data_preview() when it has the capability, null otherwise; the command line
+/// itself from Task::subject_recordings(), round_collection(),
+/// expert_evaluation() or data_preview() when it has the capability, null otherwise; the command line
 /// and the experiment runner ask for it instead of testing the task's type.
 #include <cstdint>
 #include <iosfwd>
@@ -62,6 +62,15 @@ class RoundCollection {
   virtual datasets::Dataset collect_rounds(const std::vector<int64_t>& rounds, uint64_t seed,
                                            const std::string& work_dir, int64_t learner_epochs,
                                            std::ostream* log) const = 0;
+};
+
+/// A scripted expert that can be rolled out in the policies' own test
+/// protocol (the arm's demonstrator without its noise and style), to set a
+/// policy's success beside what the demonstrator itself reaches.
+class ExpertEvaluation {
+ public:
+  virtual ~ExpertEvaluation() = default;
+  virtual EvalResult evaluate_expert(const EvalOptions& options) const = 0;
 };
 
 /// A picture of a dataset's observations (the visual task's goal images).

@@ -133,6 +133,7 @@ class Task {
   /// Capabilities (tasks/capabilities.h); null where the task has none.
   virtual const SubjectRecordings* subject_recordings() const { return nullptr; }
   virtual const RoundCollection* round_collection() const { return nullptr; }
+  virtual const ExpertEvaluation* expert_evaluation() const { return nullptr; }
   virtual const DataPreview* data_preview() const { return nullptr; }
 
   /// The algorithm `name`; UsageError unless this task supports it.

@@ -133,7 +133,9 @@ TEST(ArmTask, EachTestConditionChangesWhatItSays) {
                                   std::abs(s.start[i] - PandaModel::q_max[i]) < 0.06;
         else EXPECT_LE(off, c.start_spread + 1e-12);
       }
-      if (test == 2) EXPECT_EQ(outside, 7);
+      if (test == 2) {
+        EXPECT_EQ(outside, 7);
+      }
       EXPECT_EQ(c.goal_box.contains(s.goal), test != 4);
       EXPECT_LE(dist(s.goal, {0, 0, 0.333}), test == 4 ? c.reach : 1.0);
       EXPECT_GE(dist(s.obstacle, s.goal), c.goal_keepout);
@@ -146,13 +148,37 @@ TEST(ArmTask, EachTestConditionChangesWhatItSays) {
   }
 }
 
+TEST(ArmTask, AboutTheSetShareOfScenesPutTheObstacleInTheWay) {
+  // near_path_probability of the scenes, in every test: a goal box too close
+  // to the starts for near_path_length would leave few scenes whose path can
+  // hold the obstacle, and those few goals in one corner.
+  const tasks::ArmTask task(ArmMode::kVelocity);
+  const auto& c = task.config();
+  for (int test = 1; test <= 4; ++test) {
+    int near = 0;
+    const int draws = 400;
+    for (int k = 0; k < draws; ++k) {
+      auto rng = make_rng(11, SeedPurpose::kRollout, {static_cast<uint64_t>(test), static_cast<uint64_t>(k)});
+      const auto s = task.draw_scene(test, rng);
+      if (!s.near_path) continue;
+      ++near;
+      const auto p0 = envs::panda_forward_kinematics(s.start, c.arm.tool).point[8];
+      EXPECT_GE(dist(s.goal, p0), c.near_path_length) << "test " << test << ", scene " << k;
+    }
+    // 0.4 set; the placements that fail their checks lower it a little (SE 0.025 at 400)
+    EXPECT_GE(near, 0.32 * draws) << "test " << test;
+    EXPECT_LE(near, 0.45 * draws) << "test " << test;
+  }
+}
+
 TEST(ArmTask, TheExpertReachesItsGoalsInBothModes) {
   for (const auto mode : {ArmMode::kVelocity, ArmMode::kAcceleration}) {
     const tasks::ArmTask task(mode);
     tasks::EvalOptions o;
     o.rollouts = 30;
     o.seed = 3;
-    const auto r = task.evaluate_expert(o);
+    ASSERT_EQ(task.expert_evaluation(), &task);  // what eval --expert asks for
+    const auto r = task.expert_evaluation()->evaluate_expert(o);
     std::string details;
     for (const auto& [k, v] : r.details) details += " " + k + " " + std::to_string(v);
     EXPECT_GE(r.mean, 0.9) << envs::to_string(mode) << ":" << details;
@@ -203,3 +229,4 @@ TEST(ArmTask, DartRoundsInjectTheLearnersNoise) {
 
 }  // namespace
 }  // namespace stablebc
+
