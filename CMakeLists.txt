@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(stablebc VERSION 0.5.0 LANGUAGES CXX)
+project(stablebc VERSION 0.6.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -281,7 +281,7 @@ install(TARGETS stablebc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The paper's published curves, found by an installed binary next to itself.
 install(DIRECTORY datasets/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stablebc/reference)
 
-# ---- the installable CMake package: find_package(StableBC 0.5 COMPONENTS core) --
+# ---- the installable CMake package: find_package(StableBC 0.6 COMPONENTS core) --
 include(CMakePackageConfigHelpers)
 set(STABLEBC_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/StableBC)
 configure_package_config_file(cmake/StableBCConfig.cmake.in

@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(custom_dynamics LANGUAGES CXX)
 
-find_package(StableBC 0.5 REQUIRED COMPONENTS core)
+find_package(StableBC 0.6 REQUIRED COMPONENTS core)
 
 add_executable(custom_dynamics main.cpp)
 target_link_libraries(custom_dynamics PRIVATE stablebc::core)

@@ -7,7 +7,7 @@ project(deploy_policy LANGUAGES CXX)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-find_package(StableBC 0.5 REQUIRED COMPONENTS runtime)
+find_package(StableBC 0.6 REQUIRED COMPONENTS runtime)
 
 add_executable(deploy_policy main.cpp)
 target_link_libraries(deploy_policy PRIVATE stablebc::runtime)

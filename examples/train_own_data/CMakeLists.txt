@@ -4,7 +4,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(train_own_data LANGUAGES CXX)
 
-find_package(StableBC 0.5 REQUIRED COMPONENTS core)
+find_package(StableBC 0.6 REQUIRED COMPONENTS core)
 
 add_executable(train_own_data main.cpp)
 target_link_libraries(train_own_data PRIVATE stablebc::core)

@@ -28,7 +28,7 @@ struct TestMetrics {
   int64_t n = 0;
   std::vector<double> scores;
   /// The evaluation's further figures (tasks::EvalResult::details, e.g. the
-  /// arm's mean final distance), in its order; records before 0.6 have none.
+  /// arm's mean final distance), in its order; records of 0.5 and before have none.
   std::vector<std::pair<std::string, double>> details;
 };
 
