@@ -110,7 +110,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts")->check(output_path());
   cmd->add_option("--plotted", a->eval.plotted, "Rollouts drawn in the PNG")->check(positive())->capture_default_str();
   cmd->add_option("--action-noise", a->eval.action_noise,
-                  "Quadrotor: test-time action noise, std as a fraction of (1, 0.4, 0.4) (default 0.1)")
+                  "Test-time action noise: quadrotor, std as a fraction of (1, 0.4, 0.4) (default 0.1); arm, "
+                  "arm_acceleration, std of every joint's command (policy or --expert; default 0)")
       ->check(non_negative());
   cmd->add_option("--runtime", a->runtime,
                   "What runs the policy: torchscript (LibTorch), runtime (stablebc::runtime, as a control loop "

@@ -465,17 +465,31 @@ EvalResult score(const ArmTask& task, const EvalOptions& o, const Rollouts& r, c
   return e;
 }
 
+// Test-time action noise (--action-noise; the task's default is none):
+// N(0, std^2) on every joint's command, one generator per rollout, the same
+// for a policy and for the scripted expert.
+class ActionNoise {
+ public:
+  explicit ActionNoise(const EvalOptions& o) {
+    if (!std::isfinite(o.action_noise)) throw UsageError("--action-noise must be a finite number");
+    std_ = std::max(0.0, o.action_noise);  // < 0: the task's, none
+    for (int64_t k = 0; k < o.rollouts; ++k)
+      rngs_.push_back(make_rng(o.seed, SeedPurpose::kTestActionNoise,
+                               {static_cast<uint64_t>(o.test_case), static_cast<uint64_t>(k)}));
+  }
+  double draw(size_t rollout) { return std_ > 0 ? std_ * standard_normal(rngs_[rollout]) : 0.0; }
+
+ private:
+  double std_ = 0;
+  std::vector<std::mt19937_64> rngs_;
+};
+
 }  // namespace
 
 EvalResult ArmTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& o) const {
   check_policy(policy);
-  if (!std::isfinite(o.action_noise)) throw UsageError("--action-noise must be a finite number");
-  const double noise = std::max(0.0, o.action_noise);  // < 0: the task's, none
+  ActionNoise noise(o);
   auto state = torch::empty({o.rollouts, nx() + ny()}, torch::kFloat32);
-  std::vector<std::mt19937_64> noise_rngs;
-  for (int64_t k = 0; k < o.rollouts; ++k)
-    noise_rngs.push_back(
-        make_rng(o.seed, SeedPurpose::kTestActionNoise, {static_cast<uint64_t>(o.test_case), static_cast<uint64_t>(k)}));
   const auto control = [&](const std::vector<std::unique_ptr<envs::ArmSim>>& sims, int64_t, std::vector<Joints>& u) {
     torch::NoGradGuard no_grad;
     float* s = state.data_ptr<float>();
@@ -491,7 +505,7 @@ EvalResult ArmTask::evaluate(models::ExportedPolicy& policy, const EvalOptions& 
     const float* a = out.data_ptr<float>();
     for (size_t k = 0; k < sims.size(); ++k)
       for (size_t i = 0; i < envs::kArmJoints; ++i)
-        u[k][i] = static_cast<double>(a[k * envs::kArmJoints + i]) + (noise > 0 ? noise * standard_normal(noise_rngs[k]) : 0.0);
+        u[k][i] = static_cast<double>(a[k * envs::kArmJoints + i]) + noise.draw(k);
   };
   // The figure's title names the algorithm (its label where it is a registered one).
   std::string who = policy.info().algorithm.empty() ? "policy" : policy.info().algorithm;
@@ -504,10 +518,13 @@ EvalResult ArmTask::evaluate_expert(const EvalOptions& o) const {
   experts::ArmStyle plain;
   plain.posture = experts::arm_ready_posture();
   const experts::ArmExpert expert(c_.expert, mode(), plain, c_.arm.obstacle_radius, c_.arm.tool);
+  ActionNoise noise(o);
   const auto control = [&](const std::vector<std::unique_ptr<envs::ArmSim>>& sims, int64_t step, std::vector<Joints>& u) {
-    for (size_t k = 0; k < sims.size(); ++k)
+    for (size_t k = 0; k < sims.size(); ++k) {
       u[k] = expert.act(sims[k]->q(), sims[k]->qdot(), sims[k]->goal(), sims[k]->obstacle(),
                         static_cast<double>(step) * c_.arm.period());
+      for (auto& joint : u[k]) joint += noise.draw(k);
+    }
   };
   return score(*this, o, roll(*this, o, control), "expert");
 }

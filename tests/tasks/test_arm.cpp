@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
 #include "stablebc/envs/arm.h"
 #include "stablebc/experts/arm_expert.h"
@@ -183,6 +184,29 @@ TEST(ArmTask, TheExpertReachesItsGoalsInBothModes) {
     for (const auto& [k, v] : r.details) details += " " + k + " " + std::to_string(v);
     EXPECT_GE(r.mean, 0.9) << envs::to_string(mode) << ":" << details;
   }
+}
+
+TEST(ArmTask, TestActionNoiseReachesTheExpertAsItDoesAPolicy) {
+  // eval --expert --action-noise: the same seeded noise on the expert's
+  // commands; none by default.
+  const tasks::ArmTask task(ArmMode::kVelocity);
+  tasks::EvalOptions o;
+  o.rollouts = 6;
+  o.seed = 4;
+  const auto distance = [&](double noise) {
+    o.action_noise = noise;
+    const auto r = task.evaluate_expert(o);
+    for (const auto& [k, v] : r.details)
+      if (k == "mean_final_distance_m") return v;
+    ADD_FAILURE() << "no mean_final_distance_m";
+    return 0.0;
+  };
+  const double plain = distance(-1), noisy = distance(0.5);
+  EXPECT_NE(plain, noisy);
+  EXPECT_EQ(distance(0.5), noisy);  // seeded
+  EXPECT_EQ(distance(0.0), plain);
+  o.action_noise = std::nan("");
+  EXPECT_THROW(task.evaluate_expert(o), UsageError);
 }
 
 TEST(ArmTask, CollectsNestedDemonstrationsOfItsDimensions) {
