@@ -253,4 +253,3 @@ TEST(ArmTask, DartRoundsInjectTheLearnersNoise) {
 
 }  // namespace
 }  // namespace stablebc
-
