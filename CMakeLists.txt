@@ -108,6 +108,9 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(mujoco REQUIRED)
+# EGL: an OpenGL context with no display for MuJoCo's own renderer (eval --video of the arm),
+# from Mesa's surfaceless platform and its software driver (llvmpipe).
+find_package(OpenGL REQUIRED COMPONENTS EGL)
 
 # stablebc::onnx: an exported policy as ONNX (Debian's libonnx: its protobuf
 # classes and onnx::checker; the same libonnx LibTorch links), and ONNX
@@ -126,7 +129,7 @@ target_compile_definitions(stablebc_onnx PRIVATE STABLEBC_SOURCE_DIR="${CMAKE_CU
 
 # stablebc::tasks: the paper's four experiments (environments, experts, the
 # puck tracker, CCIL augmentation, tasks) and the statistics and figures their
-# evaluations report. Adds OpenCV, MuJoCo and OpenMP.
+# evaluations report. Adds OpenCV, MuJoCo, EGL and OpenMP.
 # One file per algorithm (src/algorithms/registry.cpp lists them): a new
 # algorithm is a new file there and one line in the registry.
 file(GLOB STABLEBC_ALGORITHM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/algorithms/*.cpp)
@@ -141,6 +144,7 @@ stablebc_add_library(tasks
     src/envs/air_hockey_camera.cpp
     src/envs/air_hockey_game.cpp
     src/envs/mujoco_text.cpp
+    src/envs/mujoco_render.cpp
     src/envs/arm.cpp
     src/vision/puck_tracker.cpp
     src/experts/intersection_expert.cpp
@@ -162,11 +166,12 @@ stablebc_add_library(tasks
     src/stats/summary.cpp
     src/stats/rm_anova.cpp
     src/plot/gnuplot.cpp
-    src/plot/image_file.cpp)
+    src/plot/image_file.cpp
+    src/plot/video_file.cpp)
 target_include_directories(stablebc_tasks SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(stablebc_tasks
   PUBLIC stablebc_core ${OpenCV_LIBS}
-  PRIVATE fmt::fmt mujoco::mujoco OpenMP::OpenMP_CXX $<BUILD_INTERFACE:Boost::headers>
+  PRIVATE fmt::fmt mujoco::mujoco OpenGL::EGL OpenMP::OpenMP_CXX $<BUILD_INTERFACE:Boost::headers>
           $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:Eigen3::Eigen>)
 
 # The experiments layer, in three parts (one namespace, stablebc::experiments):

@@ -3,9 +3,12 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "stablebc/models/runtime_export.h"
 #include "stablebc/models/torchscript_export.h"
@@ -28,10 +31,22 @@ struct EvalArgs {
   bool json = false;
 };
 
+// The registered tasks that can do what `can` asks, for the usage errors ("arm and arm_acceleration").
+std::string tasks_that(const std::function<bool(const tasks::Task&)>& can) {
+  std::vector<std::string> names;
+  for (const auto& name : tasks::task_list())
+    if (can(*tasks::make_task(name))) names.push_back(name);
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  return s;
+}
+
 void run_eval(const EvalArgs& a) {
   const auto task = tasks::make_task(a.task);
   if (!a.eval.video_path.empty() && !task->has_camera())
-    throw UsageError("--video records a camera: task " + task->name() + " has none (air_hockey does)");
+    throw UsageError("--video records a camera: task " + task->name() + " has none (" +
+                     tasks_that([](const tasks::Task& t) { return t.has_camera(); }) + " have)");
   // Checked before the rollouts, so that a bad output path cannot throw the
   // evaluation away at its end.
   for (const std::string& out : {a.eval.plot_path, a.eval.video_path}) {
@@ -43,10 +58,14 @@ void run_eval(const EvalArgs& a) {
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
   const auto* subjects = task->subject_recordings();
   const auto* expert = task->expert_evaluation();
-  if (a.player > 0 && !subjects) throw UsageError("--player is for --task air_hockey (its simulated players)");
+  if (a.player > 0 && !subjects)
+    throw UsageError("--player is for the tasks with simulated players: " +
+                     tasks_that([](const tasks::Task& t) { return t.subject_recordings() != nullptr; }) + " (task " +
+                     task->name() + " has none)");
   if (a.expert && !expert)
-    throw UsageError("--expert is for --task arm and arm_acceleration (task " + task->name() +
-                     " has no scripted expert to roll out)");
+    throw UsageError("--expert is for the tasks with a scripted expert to roll out: " +
+                     tasks_that([](const tasks::Task& t) { return t.expert_evaluation() != nullptr; }) + " (task " +
+                     task->name() + " has none)");
   if ((a.player > 0) + a.expert + !a.policy.empty() > 1) throw UsageError("give one of --policy, --player and --expert");
   if (a.player == 0 && !a.expert && a.policy.empty())
     throw UsageError("--policy is required (air_hockey: or --player K; arm: or --expert)");
@@ -104,7 +123,8 @@ void add_eval_command(CLI::App& app) {
   a->eval.rollouts = 0;
   cmd->add_option("--rollouts", a->eval.rollouts, "Rollouts (default: the task's, 100; air_hockey 10)")
       ->check(positive());
-  cmd->add_option("--video", a->eval.video_path, "Air hockey: record the first rollout's camera to an AVI")
+  cmd->add_option("--video", a->eval.video_path, "Record the first rollout: air hockey, its camera to an AVI; arm, arm_acceleration, "
+                  "MuJoCo's renderer to an AVI or, with .png, five moments of it in one picture")
       ->check(output_path());
   cmd->add_option("--seed", a->eval.seed, "Seed of the starts and the human's draws")->check(seed_value())->capture_default_str();
   cmd->add_option("--plot", a->eval.plot_path, "Write a PNG of the first rollouts")->check(output_path());

@@ -30,6 +30,9 @@ export DEBIAN_FRONTEND=noninteractive
 #   libmujoco-dev                     the air-hockey table's physics (MuJoCo 2.2.2)
 #   libqhull-dev                      named by MuJoCo's CMake config; without it configuring fails
 #   libgl-dev libopengl-dev           MuJoCo's CMake config requires OpenGL even for headless physics
+#   libegl-dev libegl-mesa0           MuJoCo's own renderer with no display (the arm's eval --video):
+#   libgl1-mesa-dri                   an OpenGL context from EGL on Mesa's surfaceless platform,
+#                                     drawn by Mesa's software driver (llvmpipe)
 #   zlib1g-dev                        inflating the compressed entries of policy and checkpoint
 #                                     archives to check their CRC-32 (LibTorch does not)
 #   libcmark-gfm-dev                  the reports' HTML page: markdown rendered by GitHub's
@@ -50,7 +53,7 @@ export DEBIAN_FRONTEND=noninteractive
 PACKAGES="build-essential cmake ninja-build libtorch-dev libopenblas0-openmp \
   libopencv-dev libeigen3-dev libfmt-dev libgtest-dev libgmock-dev \
   libbenchmark-dev libcli11-dev nlohmann-json3-dev gnuplot-nox python3-torch libboost-dev \
-  libmujoco-dev libqhull-dev libgl-dev libopengl-dev zlib1g-dev libcmark-gfm-dev \
+  libmujoco-dev libqhull-dev libgl-dev libopengl-dev libegl-dev libegl-mesa0 libgl1-mesa-dri zlib1g-dev libcmark-gfm-dev \
   libcmark-gfm-extensions-dev libhdf5-dev python3-h5py libonnx-dev libprotobuf-dev stress-ng doxygen"
 command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || PACKAGES="$PACKAGES nodejs npm"
 

@@ -32,7 +32,7 @@ expect_usage_error("--set: unknown key 'bogus'" sweep --task intersection --para
 expect_usage_error("needs --policy and --data" inspect --policy p.pt)
 expect_usage_error("--results takes no --policy" inspect --results . --policy p.pt)
 # eval: one thing to roll out, and the scripted expert only where a task has one.
-expect_usage_error("--expert is for --task arm" eval --task intersection --expert)
+expect_usage_error("--expert is for the tasks with a scripted expert to roll out: arm and arm_acceleration" eval --task intersection --expert)
 expect_usage_error("give one of --policy, --player and --expert" eval --task arm --expert --policy p.pt)
 expect_usage_error("--runtime is for --policy" eval --task arm --expert --runtime onnx)
 

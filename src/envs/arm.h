@@ -19,6 +19,9 @@
 #include <memory>
 #include <string>
 
+struct mjModel_;
+struct mjData_;
+
 namespace stablebc::envs {
 
 constexpr int kArmJoints = 7;
@@ -115,6 +118,11 @@ class ArmSim {
   double least_clearance() const { return least_clearance_; }
   /// The arm touched the obstacle since reset (a MuJoCo contact).
   bool touched_obstacle() const { return touched_; }
+  /// The force of a push under way (N, world frame), zero when none is.
+  Vec3 push_under_way() const { return push_steps_left_ > 0 ? push_force_ : Vec3{}; }
+  /// The simulator's MuJoCo model and state, for its renderer (envs/mujoco_render.h).
+  const mjModel_* mj_model() const;
+  mjData_* mj_data() const;
 
  private:
   struct Mj;

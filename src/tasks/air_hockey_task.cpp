@@ -5,16 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <ostream>
 
-#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
 #include "stablebc/plot/image_file.h"
+#include "stablebc/plot/video_file.h"
 #include "stablebc/stats/summary.h"
 
 namespace stablebc::tasks {
@@ -243,7 +241,7 @@ training::TrainRunConfig AirHockeyTask::train_defaults() const {
 }
 
 AirHockeyRollout AirHockeyTask::rollout(const Controller& controller, const envs::LaunchRange& launches,
-                                        uint64_t seed, cv::VideoWriter* video, std::vector<cv::Point2d>* puck_path,
+                                        uint64_t seed, plot::AviFile* video, std::vector<cv::Point2d>* puck_path,
                                         std::vector<cv::Point2d>* paddle_path) const {
   envs::AirHockeyGame game(c_.game, seed);
   game.start(launches);
@@ -323,18 +321,10 @@ EvalResult AirHockeyTask::evaluate_with(const std::function<Controller(int64_t)>
   EvalResult r;
   r.test_case = o.test_case;
   r.test_name = test_name(o.test_case);
-  std::unique_ptr<cv::VideoWriter> video;
-  std::string video_tmp;
-  if (!o.video_path.empty()) {
-    const auto target = std::filesystem::path(o.video_path);
-    if (target.extension() != ".avi") throw UsageError("--video must name an .avi file, got " + o.video_path);
-    if (target.has_parent_path()) ensure_directory(target.parent_path().string());
-    video_tmp = (target.parent_path() / ("." + target.stem().string() + ".partial.avi")).string();
-    video = std::make_unique<cv::VideoWriter>(video_tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                                              c_.game.table.control_hz,
-                                              cv::Size(c_.game.camera.width, c_.game.camera.height));
-    if (!video->isOpened()) throw InputError(o.video_path + ": cannot open a video file for writing");
-  }
+  std::unique_ptr<plot::AviFile> video;
+  if (!o.video_path.empty())
+    video = std::make_unique<plot::AviFile>(o.video_path, c_.game.table.control_hz, c_.game.camera.width,
+                                            c_.game.camera.height);
   std::vector<double> hits, changes;
   int64_t at_cap = 0, frames = 0;
   std::vector<cv::Point2d> puck_path, paddle_path;
@@ -349,10 +339,7 @@ EvalResult AirHockeyTask::evaluate_with(const std::function<Controller(int64_t)>
     at_cap += roll.hits >= c_.game.max_hits;
     frames += roll.frames;
   }
-  if (video) {
-    video->release();
-    std::filesystem::rename(video_tmp, o.video_path);
-  }
+  if (video) video->commit();
   r.scores = o.test_case == 2 ? changes : hits;
   r.mean = stats::mean(r.scores);
   r.sem = stats::sem(r.scores);

@@ -18,8 +18,8 @@
 #include "stablebc/experts/air_hockey_player.h"
 #include "stablebc/tasks/task.h"
 
-namespace cv {
-class VideoWriter;
+namespace stablebc::plot {
+class AviFile;
 }
 
 namespace stablebc::tasks {
@@ -74,7 +74,7 @@ class AirHockeyTask final : public Task, public SubjectRecordings {
   /// frames go to `video` and the tracked puck and paddle pixels to the paths
   /// when not null.
   AirHockeyRollout rollout(const Controller& controller, const envs::LaunchRange& launches, uint64_t seed,
-                           cv::VideoWriter* video = nullptr, std::vector<cv::Point2d>* puck_path = nullptr,
+                           plot::AviFile* video = nullptr, std::vector<cv::Point2d>* puck_path = nullptr,
                            std::vector<cv::Point2d>* paddle_path = nullptr) const;
 
  private:

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "stablebc/common/error.h"
 #include "stablebc/common/random.h"
@@ -207,6 +208,41 @@ TEST(ArmTask, TestActionNoiseReachesTheExpertAsItDoesAPolicy) {
   EXPECT_EQ(distance(0.0), plain);
   o.action_noise = std::nan("");
   EXPECT_THROW(task.evaluate_expert(o), UsageError);
+}
+
+TEST(ArmTask, FilmsTheFirstRolloutInMujocosRenderer) {
+  // eval --video: a .png is five moments of the first rollout side by side
+  // (with a push: the start, the push under way, its end, a second later, the
+  // end), an .avi every control step; anything else is refused by name.
+  TempDir dir;
+  const tasks::ArmTask task(ArmMode::kVelocity);
+  tasks::EvalOptions o;
+  o.rollouts = 2;
+  o.seed = 5;
+  o.test_case = 3;
+  o.video_path = dir.file("film/strip.png");
+  const auto with_film = task.evaluate_expert(o);
+  const cv::Mat strip = cv::imread(o.video_path);
+  ASSERT_FALSE(strip.empty());
+  EXPECT_EQ(strip.cols, 5 * 400);
+  EXPECT_EQ(strip.rows, 340 + 30);
+  // Filming changes nothing of the evaluation.
+  auto plain = o;
+  plain.video_path.clear();
+  EXPECT_EQ(task.evaluate_expert(plain).scores, with_film.scores);
+  // Without a push, the quarters of the episode: five moments again.
+  o.test_case = 1;
+  o.video_path = dir.file("strip1.png");
+  task.evaluate_expert(o);
+  EXPECT_EQ(cv::imread(o.video_path).cols, 5 * 400);
+  o.rollouts = 1;
+  o.video_path = dir.file("roll.avi");
+  task.evaluate_expert(o);
+  EXPECT_GT(std::filesystem::file_size(o.video_path), 10000u);
+  EXPECT_FALSE(std::filesystem::exists(dir.file(".roll.partial.avi")));
+  o.video_path = dir.file("roll.mp4");
+  EXPECT_THROW_WITH(task.evaluate_expert(o), UsageError, ".avi", ".png", "roll.mp4");
+  EXPECT_FALSE(std::filesystem::exists(o.video_path));
 }
 
 TEST(ArmTask, CollectsNestedDemonstrationsOfItsDimensions) {
