@@ -10,12 +10,12 @@
 #   ROWS=400000 KEEP=1 sh scripts/bench_data_files.sh
 #   CSV=0 sh scripts/bench_data_files.sh      # the HDF5 file only
 set -eu
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/bench_common.sh"
 bench=build/stablebc_bench
-[ -x "$bench" ] || { echo "bench_data_files.sh: $bench not built (run sh scripts/build.sh)" >&2; exit 1; }
+need_built "$bench"
 rows=${ROWS:-4000000}
-dir=$(mktemp -d)
-[ -n "${KEEP:-}" ] || trap 'rm -rf "$dir"' EXIT
+make_work
+dir=$work
 echo "writing $dir/big.hdf5 ($rows rows) ..." >&2
 /usr/bin/python3 - "$dir/big.hdf5" "$rows" <<'PY'
 import sys

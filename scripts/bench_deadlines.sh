@@ -17,13 +17,11 @@
 #   sh scripts/bench_deadlines.sh [OUT]     # default results/deploy; after sh scripts/build.sh
 #   TICKS=10000 sh scripts/bench_deadlines.sh /tmp/quick
 set -eu
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/bench_common.sh"
 out=${1:-results/deploy}
 ticks=${TICKS:-100000}
 build=build
-for tool in "$build/stablebc" "$build/stablebc_bench"; do
-  [ -x "$tool" ] || { echo "bench_deadlines.sh: $tool not built (run sh scripts/build.sh)" >&2; exit 1; }
-done
+need_built "$build/stablebc" "$build/stablebc_bench"
 command -v stress-ng >/dev/null || { echo "bench_deadlines.sh: stress-ng missing (sh scripts/setup.sh)" >&2; exit 1; }
 mkdir -p "$out"
 work=$(mktemp -d)

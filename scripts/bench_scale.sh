@@ -12,16 +12,14 @@
 #   sh scripts/bench_scale.sh [OUT]          # default results/scale; after sh scripts/build.sh
 #   NX="7 14" FORMS=stable_bc BATCH="256 1024" TANH="0 1" NY="3 6" sh scripts/bench_scale.sh /tmp/s
 set -eu
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/bench_common.sh"
 out=${1:-results/scale}
 bench=build/stablebc_bench
-[ -x "$bench" ] || { echo "bench_scale.sh: $bench not built (run sh scripts/build.sh)" >&2; exit 1; }
+need_built "$bench"
 [ -x /usr/bin/time ] || { echo "bench_scale.sh: /usr/bin/time missing (apt-get install time)" >&2; exit 1; }
 mkdir -p "$out"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+make_work
 rounds=${ROUNDS:-2}
-blas=$(readlink -f /etc/alternatives/libblas.so.3-x86_64-linux-gnu 2>/dev/null || echo unknown)
 : >"$work/rows.jsonl"
 for form in ${FORMS:-stable_bc stable_bc_mb}; do
   case $form in stable_bc) f=1 ;; stable_bc_mb) f=2 ;; *) echo "bench_scale.sh: unknown form $form" >&2; exit 2 ;; esac

@@ -9,15 +9,15 @@
 #   sh scripts/bench_speed.sh          # after sh scripts/build.sh
 #   ROUNDS=5 sh scripts/bench_speed.sh
 set -eu
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/bench_common.sh"
 bench=build/stablebc_bench
-[ -x "$bench" ] || { echo "bench_speed.sh: $bench not built (run sh scripts/build.sh)" >&2; exit 1; }
+need_built "$bench"
 python=/usr/bin/python3
 "$python" -c 'import torch' 2>/dev/null ||
   { echo "bench_speed.sh: the reference needs Debian's python3-torch (apt-get install python3-torch)" >&2; exit 1; }
 rounds=${ROUNDS:-3}
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
+make_work
+out=$work
 i=1
 while [ "$i" -le "$rounds" ]; do
   echo "round $i/$rounds ..." >&2

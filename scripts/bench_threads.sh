@@ -10,15 +10,13 @@
 #   sh scripts/bench_threads.sh [OUT]        # default results/scale; after sh scripts/build.sh
 #   NX="14 64" BATCH=256 FORMS=stable_bc sh scripts/bench_threads.sh /tmp/t
 set -eu
-cd "$(dirname "$0")/.."
+. "$(dirname "$0")/bench_common.sh"
 out=${1:-results/scale}
 bench=build/stablebc_bench
-[ -x "$bench" ] || { echo "bench_threads.sh: $bench not built (run sh scripts/build.sh)" >&2; exit 1; }
+need_built "$bench"
 mkdir -p "$out"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+make_work
 rounds=${ROUNDS:-2}
-blas=$(readlink -f /etc/alternatives/libblas.so.3-x86_64-linux-gnu 2>/dev/null || echo unknown)
 : >"$work/rows.jsonl"
 for form in ${FORMS:-stable_bc stable_bc_mb}; do
   case $form in stable_bc) f=1 ;; stable_bc_mb) f=2 ;; *) echo "bench_threads.sh: unknown form $form" >&2; exit 2 ;; esac
