@@ -163,6 +163,7 @@ stablebc_add_library(tasks
     src/tasks/visual_task.cpp
     src/tasks/air_hockey_task.cpp
     src/tasks/arm_task.cpp
+    src/tasks/arm_film.cpp
     src/stats/summary.cpp
     src/stats/rm_anova.cpp
     src/plot/gnuplot.cpp

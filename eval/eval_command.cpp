@@ -58,17 +58,22 @@ void run_eval(const EvalArgs& a) {
   if (options.rollouts <= 0) options.rollouts = task->default_rollouts();
   const auto* subjects = task->subject_recordings();
   const auto* expert = task->expert_evaluation();
+  const auto with_players = [] {
+    return tasks_that([](const tasks::Task& t) { return t.subject_recordings() != nullptr; });
+  };
+  const auto with_expert = [] {
+    return tasks_that([](const tasks::Task& t) { return t.expert_evaluation() != nullptr; });
+  };
   if (a.player > 0 && !subjects)
-    throw UsageError("--player is for the tasks with simulated players: " +
-                     tasks_that([](const tasks::Task& t) { return t.subject_recordings() != nullptr; }) + " (task " +
+    throw UsageError("--player is for the tasks with simulated players: " + with_players() + " (task " +
                      task->name() + " has none)");
   if (a.expert && !expert)
-    throw UsageError("--expert is for the tasks with a scripted expert to roll out: " +
-                     tasks_that([](const tasks::Task& t) { return t.expert_evaluation() != nullptr; }) + " (task " +
+    throw UsageError("--expert is for the tasks with a scripted expert to roll out: " + with_expert() + " (task " +
                      task->name() + " has none)");
   if ((a.player > 0) + a.expert + !a.policy.empty() > 1) throw UsageError("give one of --policy, --player and --expert");
   if (a.player == 0 && !a.expert && a.policy.empty())
-    throw UsageError("--policy is required (air_hockey: or --player K; arm: or --expert)");
+    throw UsageError("--policy is required (or --player K for " + with_players() + ", --expert for " + with_expert() +
+                     ")");
   std::unique_ptr<models::ExportedPolicy> policy;
   if ((a.player > 0 || a.expert) && a.runtime != "torchscript")
     throw UsageError("--runtime is for --policy, not --player or --expert");

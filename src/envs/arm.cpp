@@ -290,6 +290,6 @@ Vec3 ArmSim::tool_point() const {
 
 double ArmSim::time() const { return mj_->data->time; }
 const mjModel* ArmSim::mj_model() const { return mj_->model; }
-mjData* ArmSim::mj_data() const { return mj_->data; }
+mjData* ArmSim::mj_data() { return mj_->data; }
 
 }  // namespace stablebc::envs

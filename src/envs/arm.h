@@ -120,9 +120,10 @@ class ArmSim {
   bool touched_obstacle() const { return touched_; }
   /// The force of a push under way (N, world frame), zero when none is.
   Vec3 push_under_way() const { return push_steps_left_ > 0 ? push_force_ : Vec3{}; }
-  /// The simulator's MuJoCo model and state, for its renderer (envs/mujoco_render.h).
+  /// The simulator's MuJoCo model and state, for its renderer
+  /// (envs/mujoco_render.h; drawing a scene updates MuJoCo's own bookkeeping in the state).
   const mjModel_* mj_model() const;
-  mjData_* mj_data() const;
+  mjData_* mj_data();
 
  private:
   struct Mj;

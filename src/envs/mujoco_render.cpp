@@ -5,17 +5,17 @@
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "stablebc/common/error.h"
+#include "stablebc/envs/mujoco_text.h"
 
 namespace stablebc::envs {
 namespace {
 
+// A failure of EGL, with its error code and what headless rendering needs.
 [[noreturn]] void fail(const std::string& what) {
   throw Error(fmt::format("MuJoCo's renderer: {} (EGL error 0x{:x}; headless rendering needs Mesa's EGL and its "
                           "software driver: libegl-mesa0 and libgl1-mesa-dri, from scripts/setup.sh)",
@@ -70,6 +70,7 @@ MujocoRenderer::MujocoRenderer(const mjModel_* model, int width, int height) : i
   if (!model) throw InternalError("MujocoRenderer: no model");
   if (width < 16 || height < 16 || width > 4096 || height > 4096)
     throw InputError(fmt::format("MuJoCo's renderer: frame size {} x {} px is outside 16-4096", width, height));
+  route_mujoco_errors();  // a failing render context throws rather than waiting for Enter
   auto& m = *impl_;
   m.width = width;
   m.height = height;
@@ -91,7 +92,6 @@ MujocoRenderer::MujocoRenderer(const mjModel_* model, int width, int height) : i
   if (m.context == EGL_NO_CONTEXT) fail("cannot create an OpenGL context");
   m.make_current();
   m.model = mj_copyModel(nullptr, model);
-  if (!m.model) throw Error("MuJoCo's renderer: cannot copy the model");
   m.model->vis.global.offwidth = width;
   m.model->vis.global.offheight = height;
   // Planes (floors, tables) drawn light grey, whatever the simulated model's colour.
@@ -114,7 +114,8 @@ MujocoRenderer::MujocoRenderer(const mjModel_* model, int width, int height) : i
   m.render_made = true;
   mjr_setBuffer(mjFB_OFFSCREEN, &m.render);
   if (m.render.currentBuffer != mjFB_OFFSCREEN || m.render.offWidth < width || m.render.offHeight < height)
-    fail(fmt::format("no {} x {} offscreen buffer", width, height));
+    throw Error(fmt::format("MuJoCo's renderer: no {} x {} offscreen buffer (got {} x {})", width, height,
+                            m.render.offWidth, m.render.offHeight));
 }
 
 MujocoRenderer::~MujocoRenderer() = default;
@@ -149,6 +150,9 @@ cv::Mat MujocoRenderer::render(mjData_* data, const RenderCamera& camera, const 
       mjv_makeConnector(g, mjGEOM_ARROW, marker.radius, from[0], from[1], from[2], to[0], to[1], to[2]);
     }
     g->category = mjCAT_DECOR;
+    g->objtype = mjOBJ_UNKNOWN;  // (mjv_initGeom leaves these to its caller)
+    g->objid = -1;
+    g->segid = -1;
     ++m.scene.ngeom;
   }
   const mjrRect viewport{0, 0, m.width, m.height};

@@ -4,12 +4,21 @@
 
 #include <cstring>
 #include <memory>
+#include <mutex>
 
 #include "stablebc/common/error.h"
 
 namespace stablebc::envs {
 
+void route_mujoco_errors() {
+  static std::once_flag once;
+  // The exception leaves through MuJoCo's C frames: x86-64 code has unwind
+  // tables by default, and MuJoCo's state is not used again after its error.
+  std::call_once(once, [] { mju_user_error = [](const char* message) { throw Error(std::string("MuJoCo: ") + message); }; });
+}
+
 mjModel* load_mjcf_text(const std::string& what, const std::string& xml) {
+  route_mujoco_errors();
   // MuJoCo 2.2 loads XML from a file name; a virtual file system holds the text.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());

@@ -15,7 +15,7 @@ namespace stablebc::plot {
 AviFile::AviFile(const std::string& path, double fps, int width, int height)
     : path_(path), width_(width), height_(height) {
   const auto target = std::filesystem::path(path);
-  if (target.extension() != ".avi") throw UsageError("--video must name an .avi file, got " + path);
+  if (target.extension() != ".avi") throw UsageError(path + ": a video's name must end in .avi");
   if (target.has_parent_path()) ensure_directory(target.parent_path().string());
   partial_ = (target.parent_path() / ("." + target.stem().string() + ".partial.avi")).string();
   writer_ = std::make_unique<cv::VideoWriter>(partial_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
@@ -41,8 +41,13 @@ void AviFile::write(const cv::Mat& frame) {
 void AviFile::commit() {
   if (!writer_) return;
   writer_->release();
+  std::error_code ec;
+  std::filesystem::rename(partial_, path_, ec);
   writer_.reset();
-  std::filesystem::rename(partial_, path_);
+  if (ec) {
+    std::filesystem::remove(partial_, ec);
+    throw InputError(path_ + ": cannot put the video in place: " + ec.message());
+  }
 }
 
 }  // namespace stablebc::plot

@@ -16,8 +16,8 @@ namespace stablebc::plot {
 
 class AviFile {
  public:
-  /// UsageError unless `path` ends in .avi; InputError naming it when it
-  /// cannot be opened; makes its folder.
+  /// UsageError naming `path` unless it ends in .avi; InputError naming it
+  /// when it cannot be opened; makes its folder.
   AviFile(const std::string& path, double fps, int width, int height);
   ~AviFile();  ///< removes the partial file unless committed
   AviFile(const AviFile&) = delete;
@@ -25,7 +25,8 @@ class AviFile {
 
   /// An 8-bit BGR frame of the size given at construction (InternalError otherwise).
   void write(const cv::Mat& frame);
-  /// Closes the file and renames it into place.
+  /// Closes the file and renames it into place (InputError naming the path
+  /// when it cannot be, e.g. a folder of that name; the partial file goes).
   void commit();
 
  private:

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <functional>
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -14,10 +13,9 @@
 #include "stablebc/common/error.h"
 #include "stablebc/common/normal.h"
 #include "stablebc/common/random.h"
-#include "stablebc/envs/mujoco_render.h"
 #include "stablebc/plot/image_file.h"
-#include "stablebc/plot/video_file.h"
 #include "stablebc/stats/summary.h"
+#include "stablebc/tasks/arm_film.h"
 #include "stablebc/tasks/dart_rounds.h"
 
 namespace stablebc::tasks {
@@ -380,109 +378,10 @@ training::TrainRunConfig ArmTask::train_defaults() const {
 
 namespace {
 
-// The first rollout through MuJoCo's own renderer (eval --video): every
-// control step into an AVI, or five moments of it side by side in a PNG (the
-// start, the push under way, its end, a second later and the end; without a
-// push, every quarter of the episode). The goal is a green sphere of the
-// success radius, a push an orange arrow along its force.
-class Film {
- public:
-  Film(const ArmTask& task, const EvalOptions& o, const envs::ArmSim& sim, const ArmScene& scene, std::string who)
-      : task_(task), test_case_(o.test_case), path_(o.video_path), who_(std::move(who)) {
-    const auto extension = std::filesystem::path(path_).extension();
-    strip_ = extension == ".png";
-    if (!strip_ && extension != ".avi")
-      throw UsageError(fmt::format("--video must name an .avi (the first rollout) or .png file (five moments of it), "
-                                   "got {}", path_));
-    const int64_t T = task.steps();
-    if (strip_) {
-      const auto hz = static_cast<int64_t>(std::llround(task.config().arm.control_hz));
-      const auto push_steps = static_cast<int64_t>(std::llround(task.config().push_seconds * hz));
-      if (scene.push_step >= 0)
-        moments_ = {0, scene.push_step + 1, scene.push_step + push_steps + 1, scene.push_step + push_steps + 1 + hz, T};
-      else
-        moments_ = {0, T / 4, T / 2, 3 * T / 4, T};
-      for (auto& m : moments_) m = std::clamp<int64_t>(m, 0, T);
-      moments_.erase(std::unique(moments_.begin(), moments_.end()), moments_.end());
-    }
-    renderer_ = std::make_unique<envs::MujocoRenderer>(sim.mj_model(), strip_ ? 400 : 640, strip_ ? 340 : 480);
-    if (!strip_)
-      video_ = std::make_unique<plot::AviFile>(path_, task.config().arm.control_hz, renderer_->width(),
-                                               renderer_->height());
-  }
-
-  /// The state of the first rollout at the start of control step `step` (T: its end).
-  void shoot(const envs::ArmSim& sim, int64_t step) {
-    if (strip_ && std::find(moments_.begin(), moments_.end(), step) == moments_.end()) return;
-    const auto& c = task_.config();
-    std::vector<envs::RenderMarker> markers(1);
-    markers[0].from = sim.goal();
-    markers[0].radius = c.success_distance;
-    markers[0].rgba = {0.1F, 0.8F, 0.2F, 0.85F};
-    const auto force = sim.push_under_way();
-    const double f = norm(force);
-    if (f > 0) {
-      envs::RenderMarker arrow;
-      arrow.shape = envs::RenderMarker::Shape::kArrow;
-      const auto hand = sim.tool_point();
-      const double length = 0.25 / f;  // 0.25 m whatever the force
-      arrow.to = hand;
-      arrow.from = {hand[0] - length * force[0], hand[1] - length * force[1], hand[2] - length * force[2]};
-      arrow.radius = 0.015;
-      arrow.rgba = {1.0F, 0.55F, 0.0F, 1.0F};
-      markers.push_back(arrow);
-    }
-    cv::Mat frame = renderer_->render(sim.mj_data(), camera(), markers);
-    const double t = static_cast<double>(step) / c.arm.control_hz;
-    std::string caption = fmt::format("t = {:.2f} s", t);
-    if (f > 0) caption += fmt::format(", pushed ({:.0f} N)", f);
-    if (!strip_) caption = fmt::format("{}, test {}: {}", who_, test_case_, caption);
-    cv::putText(frame, caption, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(30, 30, 30), 1,
-                cv::LINE_AA);
-    if (video_) video_->write(frame);
-    else frames_.push_back(frame);
-  }
-
-  /// Writes the strip under `title`, or commits the video.
-  void finish(const std::string& title) {
-    if (video_) {
-      video_->commit();
-      return;
-    }
-    cv::Mat row;
-    cv::hconcat(frames_, row);
-    const int header = 30;
-    cv::Mat img(row.rows + header, row.cols, CV_8UC3, cv::Scalar(255, 255, 255));
-    row.copyTo(img(cv::Rect(0, header, row.cols, row.rows)));
-    cv::putText(img, title, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-    plot::write_png(img, path_);
-  }
-
- private:
-  // From the front left, a little above: the reach, the obstacle and the goal box in view.
-  static envs::RenderCamera camera() {
-    envs::RenderCamera cam;
-    cam.lookat = {0.3, 0.0, 0.38};
-    cam.distance = 1.2;
-    cam.azimuth = -120;
-    cam.elevation = -15;
-    return cam;
-  }
-
-  const ArmTask& task_;
-  int test_case_ = 1;
-  std::string path_, who_;
-  bool strip_ = false;
-  std::vector<int64_t> moments_;
-  std::unique_ptr<envs::MujocoRenderer> renderer_;
-  std::unique_ptr<plot::AviFile> video_;
-  std::vector<cv::Mat> frames_;
-};
-
 struct Rollouts {
   std::vector<ArmOutcome> outcomes;
   std::vector<Drawn> drawn;
-  std::shared_ptr<Film> film;  // eval --video: the first rollout's pictures
+  std::unique_ptr<ArmFilm> film;  // eval --video: the first rollout's pictures
 };
 
 Rollouts roll(const ArmTask& task, const EvalOptions& o, const BatchController& control, const std::string& who) {
@@ -497,7 +396,7 @@ Rollouts roll(const ArmTask& task, const EvalOptions& o, const BatchController& 
     sims.back()->reset(scenes.back().start, scenes.back().goal, scenes.back().obstacle);
   }
   Rollouts r;
-  if (!o.video_path.empty() && n > 0) r.film = std::make_shared<Film>(task, o, *sims.front(), scenes.front(), who);
+  if (!o.video_path.empty() && n > 0) r.film = std::make_unique<ArmFilm>(task, o, *sims.front(), scenes.front(), who);
   const int64_t drawn = std::min(n, o.plotted);
   r.drawn.resize(static_cast<size_t>(drawn));
   const int64_t T = task.steps();

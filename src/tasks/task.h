@@ -30,7 +30,7 @@ struct EvalOptions {
   std::string plot_path;     ///< optional PNG of a few rollouts
   int64_t plotted = 6;       ///< rollouts drawn in the plot
   double action_noise = -1;  ///< test-time action noise where the task has one; < 0: the task's
-  std::string video_path;    ///< optional AVI of the first rollout (tasks with a camera)
+  std::string video_path;    ///< optional film of the first rollout (tasks with a camera: .avi; the arm's also .png)
 };
 
 struct EvalResult {
@@ -71,7 +71,7 @@ struct TaskInfo {
   std::string data_unit = "demonstrations";     ///< what the amounts count, for figures
   std::vector<TestCondition> tests;
   int64_t default_rollouts = 100;               ///< evaluation rollouts per test (the paper's count)
-  bool has_camera = false;                      ///< EvalOptions::video_path records it
+  bool has_camera = false;                      ///< EvalOptions::video_path films it (air hockey's camera, the arm's renderer)
   /// collect(d, seed) is the first d episodes of collect(D, seed) for d < D:
   /// the experiment runner then collects once per repetition.
   bool nested_demos = false;

@@ -2,7 +2,10 @@
 // where it is, the markers it is given, and a light sky where nothing is.
 #include <gtest/gtest.h>
 
+#include <mujoco/mujoco.h>
+
 #include <algorithm>
+#include <cstddef>
 #include <opencv2/core.hpp>
 
 #include "stablebc/common/error.h"
@@ -47,8 +50,10 @@ TEST(MujocoRender, DrawsTheArmTheObstacleAndTheMarkersWhereTheyAre) {
   ASSERT_EQ(seen.type(), CV_8UC3);
   EXPECT_GT(count_hue(seen, 2), 50);    // the red obstacle, in front of the camera
   EXPECT_EQ(count_hue(seen, 1), 0);     // no goal marker asked for
-  // The top left corner is sky (nothing drawn there): light, not black.
-  EXPECT_GT(seen.at<cv::Vec3b>(2, 2)[0], 200);
+  // Rows top to bottom: the top left corner is sky (nothing drawn there, its
+  // colour exact), the bottom left floor.
+  EXPECT_EQ(seen.at<cv::Vec3b>(2, 2), cv::Vec3b(245, 240, 235));
+  EXPECT_NE(seen.at<cv::Vec3b>(117, 2), cv::Vec3b(245, 240, 235));
 
   envs::RenderMarker goal;
   goal.from = sim.goal();
@@ -67,6 +72,12 @@ TEST(MujocoRender, DrawsTheArmTheObstacleAndTheMarkersWhereTheyAre) {
   EXPECT_GT(cv::norm(moved, away, cv::NORM_L1), 1000.0);
   // The same state, the same picture.
   EXPECT_EQ(cv::norm(renderer.render(sim.mj_data(), side_view()), moved, cv::NORM_L1), 0.0);
+}
+
+TEST(MujocoRender, MujocosFatalErrorsAreThrownNotAwaitingEnter) {
+  envs::ArmSim sim;  // its loader routes MuJoCo's errors
+  // An allocation MuJoCo cannot make: mju_error from inside MuJoCo's C code.
+  EXPECT_THROW_WITH(mju_malloc(size_t{1} << 62), Error, "MuJoCo: ");
 }
 
 TEST(MujocoRender, RefusesFrameSizesOutsideItsRange) {

@@ -26,13 +26,20 @@ TEST(AviFile, AppearsUnderItsNameOnlyWhenCommitted) {
   EXPECT_GT(std::filesystem::file_size(path), 500u);
   EXPECT_FALSE(std::filesystem::exists(partial));
   {
-    // Abandoned (an exception, a kill): the partial file goes, the committed one stays as it was.
+    // Abandoned (an exception unwinding past it): the partial file goes, the
+    // committed one stays as it was. (A kill leaves the hidden partial file, never a half video under the name.)
     const auto before = std::filesystem::file_size(path);
     plot::AviFile again(path, 20, 64, 48);
     again.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
     EXPECT_EQ(std::filesystem::file_size(path), before);
   }
   EXPECT_FALSE(std::filesystem::exists(partial));
+  // A folder where the video should go: an error naming it, and no partial file left.
+  std::filesystem::create_directories(dir.file("taken.avi/inside"));
+  plot::AviFile blocked(dir.file("taken.avi"), 20, 64, 48);
+  blocked.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0)));
+  EXPECT_THROW_WITH(blocked.commit(), InputError, "taken.avi");
+  EXPECT_FALSE(std::filesystem::exists(dir.file(".taken.partial.avi")));
 }
 
 TEST(AviFile, RefusesOtherNamesAndFramesOfAnotherSize) {

@@ -226,6 +226,18 @@ TEST(ArmTask, FilmsTheFirstRolloutInMujocosRenderer) {
   ASSERT_FALSE(strip.empty());
   EXPECT_EQ(strip.cols, 5 * 400);
   EXPECT_EQ(strip.rows, 340 + 30);
+  // The push's orange arrow is in the second moment (the push under way) and in no other.
+  const auto orange = [&](int panel) {
+    int n = 0;
+    for (int r = 30; r < strip.rows; ++r)
+      for (int c = panel * 400; c < (panel + 1) * 400; ++c) {
+        const auto& p = strip.at<cv::Vec3b>(r, c);  // BGR
+        n += p[2] > 200 && p[1] > 80 && p[1] < 190 && p[0] < 80;
+      }
+    return n;
+  };
+  EXPECT_GT(orange(1), 30);
+  for (int panel : {0, 2, 3, 4}) EXPECT_EQ(orange(panel), 0) << "moment " << panel + 1;
   // Filming changes nothing of the evaluation.
   auto plain = o;
   plain.video_path.clear();
