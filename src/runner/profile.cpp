@@ -23,7 +23,7 @@ const std::vector<Profile>& profiles() {
         {"visual", {100, 250, 500, 1000}, {"bc", "stable_bc"}, 10},
         {"air_hockey", {15, 60, 120, 1200}, {"bc", "stable_bc"}, 10}}},
       {"arm",
-       "beyond the paper: the 7-DoF arm in both control modes, 10 repetitions (about 10 CPU-hours)",
+       "beyond the paper: the 7-DoF arm in both control modes, 10 repetitions (about 12 CPU-hours)",
        {{"arm", {5, 10, 20, 50, 100}, {"bc", "stable_bc", "ccil", "ccil_stable_bc", "dart"}, 10},
         {"arm_acceleration", {5, 10, 20, 50, 100}, {"bc", "stable_bc"}, 10}}},
   };
