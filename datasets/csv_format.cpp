@@ -9,9 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
-#include <sstream>
 
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
@@ -116,6 +114,21 @@ void check_dimension(const std::string& path, const char* what, size_t have, int
                       fmt::format("has {} {} columns, expected {}", have, what, want));
 }
 
+// How many lines hold something other than blanks or a comment: the header
+// and the data rows, as the reader below takes them.
+size_t count_value_lines(const std::string& content) {
+  size_t count = 0;
+  for (size_t pos = 0; pos < content.size();) {
+    const size_t first = content.find_first_not_of(" \t\r", pos);
+    if (first == std::string::npos) break;
+    if (content[first] != '\n' && content[first] != '#') ++count;
+    const size_t end = content.find('\n', first);
+    if (end == std::string::npos) break;
+    pos = end + 1;
+  }
+  return count;
+}
+
 }  // namespace
 
 CsvLoadOptions states_for_policy(int64_t nx, int64_t ny) {
@@ -134,24 +147,37 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw_input_error(path, 0, 0, "is a directory, not a CSV file");
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
+  if (!std::ifstream(path, std::ios::binary)) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
   // Whole file: a UTF-8 byte-order mark is dropped, and old Mac (CR-only) or
   // Windows (CRLF) line ends read as plain line ends.
-  std::string content{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+  std::string content = read_text_file(path);
   if (content.compare(0, 3, "\xEF\xBB\xBF") == 0) content.erase(0, 3);
   if (content.find('\n') == std::string::npos)
     std::replace(content.begin(), content.end(), '\r', '\n');
-  std::istringstream in(content);
+  // Lines are read out of `content` in place (no second copy of the file)
+  // and parsed straight into tensors made for its rows (counted first), so
+  // that the peak is the file and its values once (docs/robot-data.md).
+  const size_t lines_with_values = count_value_lines(content);
 
   Layout layout;
   bool have_header = false;
   size_t width = 0;
-  std::vector<double> xs, ys, us;
+  // One column block per kind: its tensor and where its values go.
+  struct Block {
+    const std::vector<int>* cols = nullptr;
+    torch::Tensor values;
+    double* next = nullptr;
+  };
+  Block blocks[3];
+  size_t data_rows = 0;
   std::vector<int64_t> episode, t;
   std::string raw;
   int line = 0;
-  while (std::getline(in, raw)) {
+  for (size_t pos = 0; pos < content.size();) {
+    size_t end = content.find('\n', pos);
+    if (end == std::string::npos) end = content.size();
+    raw.assign(content, pos, end - pos);
+    pos = end + 1;
     ++line;
     const std::string text = trim(raw);
     if (text.empty() || text[0] == '#') continue;
@@ -167,15 +193,26 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
         throw_input_error(path, line, 0, "header has no u (action) columns");
       if (options.require_actions || !layout.u_cols.empty())
         check_dimension(path, "u", layout.u_cols.size(), options.expect_nu);
+      data_rows = lines_with_values - 1;  // all but the header
+      const std::vector<int>* kinds[3] = {&layout.x_cols, &layout.y_cols, &layout.u_cols};
+      for (int b = 0; b < 3; ++b) {
+        blocks[b].cols = kinds[b];
+        blocks[b].values =
+            torch::empty({static_cast<int64_t>(data_rows), static_cast<int64_t>(kinds[b]->size())}, torch::kFloat64);
+        blocks[b].next = blocks[b].values.data_ptr<double>();
+      }
+      episode.reserve(data_rows);
+      t.reserve(data_rows);
       continue;
     }
     if (fields.size() != width)
       throw_input_error(path, line, 0,
                         fmt::format("expected {} fields as in the header, found {}", width,
                                     fields.size()));
-    for (int c : layout.x_cols) xs.push_back(parse_number(path, line, c + 1, fields[c]));
-    for (int c : layout.y_cols) ys.push_back(parse_number(path, line, c + 1, fields[c]));
-    for (int c : layout.u_cols) us.push_back(parse_number(path, line, c + 1, fields[c]));
+    if (episode.size() == data_rows)  // count_value_lines and this loop disagree
+      throw Error(fmt::format("{}:{}: internal error: more data rows than counted", path, line));
+    for (auto& b : blocks)
+      for (int c : *b.cols) *b.next++ = parse_number(path, line, c + 1, fields[c]);
     const int64_t row = static_cast<int64_t>(episode.size());
     episode.push_back(layout.episode_col >= 0
                           ? parse_integer(path, line, layout.episode_col + 1, fields[layout.episode_col])
@@ -187,11 +224,8 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   const int64_t n = static_cast<int64_t>(episode.size());
   if (n == 0) throw_input_error(path, 0, 0, "empty dataset: header but no data rows");
 
-  auto to_tensor = [n](std::vector<double>& v, size_t cols) {
-    return torch::from_blob(v.data(), {n, static_cast<int64_t>(cols)}, torch::kFloat64).clone();
-  };
-  return make_dataset(to_tensor(xs, layout.x_cols.size()), to_tensor(ys, layout.y_cols.size()),
-                      to_tensor(us, layout.u_cols.size()), std::move(episode), std::move(t));
+  content = std::string();  // parsed: its memory goes before the tensors are used
+  return make_dataset(blocks[0].values, blocks[1].values, blocks[2].values, std::move(episode), std::move(t));
 }
 
 void save_csv(const Dataset& data, const std::string& path) {

@@ -146,7 +146,18 @@ std::string read_text_file(const std::string& path) {
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  // A regular file is read at its size in one go: growing the string as it
+  // reads would hold up to three times a large file at once.
+  std::string text;
+  std::error_code size_ec;
+  const auto size = fs::is_regular_file(path, size_ec) ? fs::file_size(path, size_ec) : 0;
+  if (!size_ec && size > 0) {
+    text.resize(size);
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    text.resize(static_cast<size_t>(in.gcount()));  // shorter if it shrank meanwhile
+    in.clear(in.rdstate() & ~(std::ios::failbit | std::ios::eofbit));
+  }
+  text.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());  // any rest; pipes
   if (in.bad()) throw InputError(path + ": read error");
   return text;
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "stablebc/datasets/csv_fields.h"
 #include "stablebc/datasets/csv_format.h"
 #include "stablebc/common/error.h"
 #include "tests/support/test_support.h"
@@ -182,6 +183,37 @@ TEST(DatasetCsv, ByteOrderMarkAndOldMacLineEndsLoad) {
   const auto d = load_csv(dir.file("cr.csv"));
   ASSERT_EQ(d.size(), 2);
   EXPECT_EQ(d.u[1][0].item<double>(), 4.0);
+}
+
+// The reader counts its rows before it parses them (its tensors are made
+// once, at their size): every kind of line that holds no row must be skipped
+// by the count as by the parse, and every row counted.
+TEST(DatasetCsv, RowsAmongBlankCommentAndWindowsLinesAreAllRead) {
+  TempDir dir;
+  write_file(dir.file("mixed.csv"),
+             "  # indented comment\r\n"
+             "x0,x1,u0\r\n"
+             " \t \r\n"
+             "1,2,3\r\n"
+             "\t# tab-indented comment\n"
+             "\n"
+             "  4 , 5 ,6\n"
+             "7,8,9");  // no final line end
+  const auto d = load_csv(dir.file("mixed.csv"));
+  ASSERT_EQ(d.size(), 3);
+  EXPECT_TRUE(torch::equal(d.x, torch::tensor({1.0, 2.0, 4.0, 5.0, 7.0, 8.0}, torch::kFloat64).view({3, 2})));
+  EXPECT_TRUE(torch::equal(d.u, torch::tensor({3.0, 6.0, 9.0}, torch::kFloat64).view({3, 1})));
+  write_file(dir.file("header_only.csv"), "# nothing yet\nx0,u0\n\n# still nothing\n");
+  EXPECT_THROW_WITH(load_csv(dir.file("header_only.csv")), InputError, "header_only.csv", "no data rows");
+}
+
+TEST(CsvFields, SplitsOnEveryCommaAndTrimsEachField) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(split_fields("a, b ,c"), (V{"a", "b", "c"}));
+  EXPECT_EQ(split_fields("a,b,"), (V{"a", "b", ""}));
+  EXPECT_EQ(split_fields(","), (V{"", ""}));
+  EXPECT_EQ(split_fields(" x\r"), (V{"x"}));
+  EXPECT_EQ(split_fields(""), V{});
 }
 
 TEST(DatasetCsv, SubnormalNumbersAreValues) {
