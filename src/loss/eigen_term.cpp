@@ -103,7 +103,9 @@ Verdict gershgorin(const double* a, int64_t n) {
   return Verdict::kUndecided;
 }
 
-Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::LLT<Eigen::MatrixXd>& llt) {
+// `h` and `shifted` are n x n work matrices, reused across a batch's samples.
+Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::MatrixXd& shifted,
+                       Eigen::LLT<Eigen::MatrixXd>& llt) {
   double largest = 0;
   for (int64_t i = 0; i < n; ++i)
     for (int64_t j = 0; j < n; ++j) {
@@ -115,7 +117,7 @@ Verdict symmetric_part(const double* a, int64_t n, Eigen::MatrixXd& h, Eigen::LL
   // asking it to succeed on H minus a larger shift proves H itself definite.
   const double shift = 64.0 * static_cast<double>(n) * std::numeric_limits<double>::epsilon() * largest * static_cast<double>(n);
   for (const double sign : {-1.0, 1.0}) {
-    Eigen::MatrixXd shifted = sign * h;
+    shifted.noalias() = sign * h;
     shifted.diagonal().array() -= shift;
     llt.compute(shifted);
     if (llt.info() == Eigen::Success) return sign < 0 ? Verdict::kStable : Verdict::kAllUnstable;
@@ -135,7 +137,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c, 
   // LAPACK's geev through torch. The screen only classifies: the
   // differentiable eigenvalues still come from torch::linalg::eigvals.
   Eigen::EigenSolver<Eigen::MatrixXd> solver(static_cast<Eigen::Index>(n));
-  Eigen::MatrixXd m(n, n), h(n, n);
+  Eigen::MatrixXd m(n, n), h(n, n), shifted(n, n);
   Eigen::LLT<Eigen::MatrixXd> llt(static_cast<Eigen::Index>(n));
   std::vector<int64_t> undecided;
   for (int64_t b = 0; b < batch; ++b) {
@@ -151,7 +153,7 @@ std::vector<SampleScreen> screen(const torch::Tensor& m_in, const Criterion& c, 
       // all unstable: the trace is the term (eigen_term). Else the Routh test
       // (n <= 16, exact up to its rounding bound) and finally the Schur form.
       Verdict v = gershgorin(mb, n);
-      if (v == Verdict::kUndecided) v = symmetric_part(mb, n, h, llt);
+      if (v == Verdict::kUndecided) v = symmetric_part(mb, n, h, shifted, llt);
       if (v == Verdict::kUndecided && n <= kMaxHurwitzOrder && certainly_hurwitz(mb, n)) v = Verdict::kStable;
       if (v != Verdict::kUndecided) {
         out[b].certified = true;
