@@ -114,19 +114,28 @@ void check_dimension(const std::string& path, const char* what, size_t have, int
                       fmt::format("has {} {} columns, expected {}", have, what, want));
 }
 
-// How many lines hold something other than blanks or a comment: the header
-// and the data rows, as the reader below takes them.
-size_t count_value_lines(const std::string& content) {
-  size_t count = 0;
-  for (size_t pos = 0; pos < content.size();) {
-    const size_t first = content.find_first_not_of(" \t\r", pos);
-    if (first == std::string::npos) break;
-    if (content[first] != '\n' && content[first] != '#') ++count;
-    const size_t end = content.find('\n', first);
-    if (end == std::string::npos) break;
-    pos = end + 1;
+// The lines of a file's text, in place: [begin, end) of each, without its '\n'.
+class Lines {
+ public:
+  explicit Lines(const std::string& text) : text_(text) {}
+  bool next(size_t& begin, size_t& end) {
+    if (pos_ >= text_.size()) return false;
+    begin = pos_;
+    end = std::min(text_.find('\n', pos_), text_.size());
+    pos_ = end + 1;
+    return true;
   }
-  return count;
+
+ private:
+  const std::string& text_;
+  size_t pos_ = 0;
+};
+
+// A line with values (the header or a row): anything but blanks, or a
+// comment after them. The one rule of the row count and the parse.
+bool holds_values(const std::string& text, size_t begin, size_t end) {
+  const size_t first = text.find_first_not_of(" \t\r", begin);
+  return first < end && text[first] != '#';
 }
 
 }  // namespace
@@ -157,7 +166,9 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   // Lines are read out of `content` in place (no second copy of the file)
   // and parsed straight into tensors made for its rows (counted first), so
   // that the peak is the file and its values once (docs/robot-data.md).
-  const size_t lines_with_values = count_value_lines(content);
+  size_t lines_with_values = 0;
+  size_t begin = 0, end = 0;
+  for (Lines lines(content); lines.next(begin, end);) lines_with_values += holds_values(content, begin, end);
 
   Layout layout;
   bool have_header = false;
@@ -173,14 +184,11 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   std::vector<int64_t> episode, t;
   std::string raw;
   int line = 0;
-  for (size_t pos = 0; pos < content.size();) {
-    size_t end = content.find('\n', pos);
-    if (end == std::string::npos) end = content.size();
-    raw.assign(content, pos, end - pos);
-    pos = end + 1;
+  for (Lines lines(content); lines.next(begin, end);) {
     ++line;
+    if (!holds_values(content, begin, end)) continue;
+    raw.assign(content, begin, end - begin);
     const std::string text = trim(raw);
-    if (text.empty() || text[0] == '#') continue;
     const auto fields = split_fields(text);
     if (!have_header) {
       layout = options.columns.x.empty() ? parse_header(path, line, fields)
@@ -209,7 +217,7 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
       throw_input_error(path, line, 0,
                         fmt::format("expected {} fields as in the header, found {}", width,
                                     fields.size()));
-    if (episode.size() == data_rows)  // count_value_lines and this loop disagree
+    if (episode.size() == data_rows)  // cannot happen (one rule counts and parses): no write past the tensors
       throw Error(fmt::format("{}:{}: internal error: more data rows than counted", path, line));
     for (auto& b : blocks)
       for (int c : *b.cols) *b.next++ = parse_number(path, line, c + 1, fields[c]);
