@@ -156,9 +156,9 @@ Dataset load_csv(const std::string& path, const CsvLoadOptions& options) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
     throw_input_error(path, 0, 0, "is a directory, not a CSV file");
-  if (!std::ifstream(path, std::ios::binary)) throw_input_error(path, 0, 0, "cannot open file (does it exist?)");
-  // Whole file: a UTF-8 byte-order mark is dropped, and old Mac (CR-only) or
-  // Windows (CRLF) line ends read as plain line ends.
+  // Whole file, opened once (read_text_file names a file it cannot open): a
+  // UTF-8 byte-order mark is dropped, and old Mac (CR-only) or Windows
+  // (CRLF) line ends read as plain line ends.
   std::string content = read_text_file(path);
   if (content.compare(0, 3, "\xEF\xBB\xBF") == 0) content.erase(0, 3);
   if (content.find('\n') == std::string::npos)
