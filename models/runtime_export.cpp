@@ -1,7 +1,7 @@
 #include "stablebc/models/runtime_export.h"
 
 #include <fmt/format.h>
-#include <torch/script.h>
+#include <torch/types.h>
 
 #include <map>
 
@@ -19,11 +19,8 @@ std::vector<float> values(const torch::Tensor& t) {
 }  // namespace
 
 runtime::PolicyWeights runtime_weights(const ExportedPolicy& policy) {
-  // The module again (the policy checked its archive, its attributes and its weights when it loaded).
-  const torch::jit::Module m = torch::jit::load(policy.path());
-  std::map<std::string, torch::Tensor> t;
-  for (const auto& p : m.named_parameters()) t[p.name] = p.value;
-  for (const auto& b : m.named_buffers()) t[b.name] = b.value;
+  // As the policy loaded them (it checked its archive, its attributes and its weights): not the file again.
+  const auto t = policy.tensors();
   auto need = [&](const std::string& name) -> const torch::Tensor& {
     const auto it = t.find(name);
     if (it == t.end()) throw InputError(fmt::format("{}: the policy has no tensor {}", policy.path(), name));
@@ -53,7 +50,7 @@ runtime::PolicyWeights runtime_weights(const ExportedPolicy& policy) {
   w.task = info.task;
   w.algorithm = info.algorithm;
   // The activation is in the forward's code, not an attribute.
-  const std::string graph = m.get_method("forward").graph()->toString();
+  const std::string graph = policy.forward_graph();
   w.activation = graph.find("aten::tanh") != std::string::npos ? runtime::Activation::kTanh : runtime::Activation::kReLU;
   w.encoder = layers("ew", "eb");
   if (!w.encoder.empty()) w.pixel_scale = need("pixel_scale").item<float>();

@@ -148,6 +148,15 @@ void ExportedPolicy::set_backend(std::unique_ptr<PolicyBackend> backend) { backe
 
 std::string ExportedPolicy::backend_name() const { return backend_ ? backend_->name() : "torchscript"; }
 
+std::map<std::string, torch::Tensor> ExportedPolicy::tensors() const {
+  std::map<std::string, torch::Tensor> t;
+  for (const auto& p : module_->named_parameters()) t[p.name] = p.value;
+  for (const auto& b : module_->named_buffers()) t[b.name] = b.value;
+  return t;
+}
+
+std::string ExportedPolicy::forward_graph() const { return module_->get_method("forward").graph()->toString(); }
+
 void ExportedPolicy::expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const {
   if (info_.nx != nx || info_.ny != ny || info_.nu != nu)
     throw InputError(fmt::format(

@@ -7,6 +7,7 @@
 /// with torch::jit::load in C++ and torch.jit.load in Python.
 #include <torch/types.h>
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -71,6 +72,11 @@ class ExportedPolicy {
   std::string backend_name() const;
   /// Throws InputError if the policy does not have these dimensions.
   void expect_dimensions(int64_t nx, int64_t ny, int64_t nu) const;
+  /// The module's parameters and buffers by name, as loaded (and found
+  /// finite) from the verified archive: what the other backends are built from.
+  std::map<std::string, torch::Tensor> tensors() const;
+  /// The forward method's TorchScript graph as text (where the activation is).
+  std::string forward_graph() const;
 
  private:
   std::string path_;
