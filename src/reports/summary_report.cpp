@@ -257,9 +257,11 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
   const double lo = static_cast<double>(*demos.begin()) * 0.85;
   const double hi = static_cast<double>(*demos.rbegin()) * 1.15;
   for (int t : tests) {
-    // curves rise with data when higher is better: keep the key out of their way
+    // Curves fall with data when lower is better and rise when higher is:
+    // the key goes where all of them have left (a rising curve can end low,
+    // as the arm's test 4 at 0.06 of 0.25, and hid under a key at the bottom right).
     const bool lower = task.test_lower_is_better(t);
-    cmds += fmt::format("set key {} right\nset ylabel {}\n", lower ? "top" : "bottom",
+    cmds += fmt::format("set key top {}\nset ylabel {}\n", lower ? "right" : "left",
                         plot::quoted(fmt::format("{} ({} is better)", task.test_metric(t), lower ? "lower" : "higher")));
     cmds += fmt::format("set title {}\nset xrange [{}:{}]\nplot ", plot::quoted(fmt::format("test {}: {}", t, task.test_name(t))), lo, hi);
     std::string series;

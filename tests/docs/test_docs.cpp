@@ -72,7 +72,8 @@ TEST(Docs, TheReadmesVerdictsAreTheReports) {
     if (line.rfind("## ", 0) == 0) in_claims = line == "## Claims";
     if (!in_claims || line.rfind("| ", 0) != 0) continue;
     const auto c = cells_of(line);
-    if (c.size() == 5 && c[0] != "task") report[{c[0], c[1]}] = c[4];
+    // The claims of tasks not in this folder (the arm's) are listed as not run.
+    if (c.size() == 5 && c[0] != "task" && c[4] != "not run") report[{c[0], c[1]}] = c[4];
   }
   size_t rows = 0;
   for (const auto& line : lines_of(read_text_file(kRoot + "/README.md"))) {
