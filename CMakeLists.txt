@@ -192,6 +192,7 @@ stablebc_add_library(runner
     src/runner/job_lists.cpp
     src/runner/profile.cpp
     src/runner/run_eta.cpp
+    src/runner/run_costs.cpp
     src/runner/code_version.cpp
     src/runner/blas_kernels.cpp
     src/runner/task_data_file.cpp)

@@ -167,7 +167,9 @@ void add_reproduce_command(CLI::App& app) {
                                    "With --all: quick (a subset of the paper's runs, ~30 min on 2 cores), paper "
                                    "(the full grid) or arm (the project's arm task beyond the paper, both modes)")
                        ->check(CLI::IsMember(profile_names()))->capture_default_str();
-  cmd->add_flag("--plan", a->plan, "With --all: print the planned runs and the time estimate, run nothing");
+  cmd->add_flag("--plan", a->plan,
+                "With --all: print the planned runs, the time estimate and the data to make, and name every folder "
+                "and finished record the reproduction would refuse (exit code 1 if any); run nothing");
   cmd->add_option("--only", o.only,
                   "Only these runs of the grid, e.g. stable_bc/demos5_rep3 (a run record's command); no summary")
       ->delimiter(',');

@@ -49,8 +49,10 @@ struct Algorithm {
   std::vector<std::string> compared_with;
   /// The variant trained with CCIL's learned dynamics model (--ccil-dynamics learned); empty: none.
   std::string learned_dynamics_variant;
-  /// A run's cost relative to a plain run of its loss on the same task
-  /// (tasks::RunCost): more rows (CCIL's copies), rounds of its own (DART).
+  /// Training rows per demonstrated row (CCIL's copies): a run costs what a
+  /// plain run of its loss costs on that many times the data (tasks::RunCost).
+  double row_factor = 1.0;
+  /// Its cost beyond that, relative to a plain run of its loss on as many rows.
   double relative_cost = 1.0;
 
   /// Applies the loss and the name to a task's training settings.

@@ -39,7 +39,7 @@ Algorithm bc_state_noise() {
   a.description = "BC on the demonstrations and noisy copies of their states, labels unchanged";
   a.transform = with_state_noise;
   a.compared_with = {"bc", "ccil"};
-  a.relative_cost = 2.0;  // the demonstrations and their noisy copies
+  a.row_factor = static_cast<double>(1 + augment::CcilOptions{}.copies);  // the demonstrations and their noisy copies
   return a;
 }
 

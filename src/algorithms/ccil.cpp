@@ -18,7 +18,7 @@ Algorithm ccil() {
   };
   a.compared_with = {"bc", "stable_bc"};
   a.learned_dynamics_variant = "ccil_learned";
-  a.relative_cost = 2.0;  // about twice the rows
+  a.row_factor = static_cast<double>(1 + augment::CcilOptions{}.copies);  // the pairs and their copies
   return a;
 }
 

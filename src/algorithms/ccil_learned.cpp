@@ -14,7 +14,7 @@ Algorithm ccil_learned() {
     return augment::ccil_learned_augment(demos, augment::LearnedCcilOptions{}, seed);
   };
   a.compared_with = {"bc", "stable_bc", "ccil"};
-  a.relative_cost = 2.0;  // about twice the rows, and the dynamics model
+  a.row_factor = 2.0;  // at most one label per pair (those within the bound); its dynamics model is not costed
   return a;
 }
 

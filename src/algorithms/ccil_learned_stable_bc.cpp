@@ -12,7 +12,7 @@ Algorithm ccil_learned_stable_bc() {
   a.description = "Stable-BC on CCIL's corrective labels from a learned dynamics model";
   a.loss = Loss::kStableBC;
   a.compared_with = {"bc", "stable_bc", "ccil_learned", "ccil_stable_bc"};
-  a.relative_cost = 2.0;  // about twice the rows, and the dynamics model
+  a.row_factor = 2.0;  // at most one label per pair (those within the bound); its dynamics model is not costed
   return a;
 }
 

@@ -13,7 +13,6 @@ Algorithm ccil_stable_bc() {
   a.loss = Loss::kStableBC;
   a.compared_with = {"bc", "stable_bc", "ccil"};
   a.learned_dynamics_variant = "ccil_learned_stable_bc";
-  a.relative_cost = 2.0;  // about twice the rows
   return a;
 }
 

@@ -12,7 +12,10 @@ Algorithm dart() {
   a.description = "BC on expert rounds collected with the learner's estimated noise injected";
   a.data = DataSource::kOwnRounds;
   a.compared_with = {"bc"};
-  a.relative_cost = 5.0;  // its rounds: the expert queried and a learner trained per round
+  // Its rounds are data (tasks::RoundCollection), which the pool's ETA counts
+  // apart (runner/run_eta.h) and the --all plan leaves out, as every task's
+  // data: the run itself trains once, as BC's does on as many rows (measured:
+  // 1.0x BC at 100 demonstrations, on the arm and the quadrotor alike).
   return a;
 }
 

@@ -22,13 +22,6 @@
 
 namespace {
 
-// First line of a torch error: the rest is a C++ stack trace.
-std::string first_line(const std::string& s) {
-  const auto b = s.find_first_not_of(" \n");
-  if (b == std::string::npos) return s;
-  return s.substr(b, s.find('\n', b) - b);
-}
-
 // Last resort for an exception that escapes where main cannot catch it (a
 // destructor, a thread): one line and exit code 1 instead of abort's trace.
 [[noreturn]] void on_terminate() {
@@ -36,10 +29,8 @@ std::string first_line(const std::string& s) {
   if (const auto e = std::current_exception()) {
     try {
       std::rethrow_exception(e);
-    } catch (const c10::Error& err) {
-      what = first_line(err.what_without_backtrace());
     } catch (const std::exception& err) {
-      what = first_line(err.what());
+      what = stablebc::one_line_message(err);
     } catch (...) {
       what = "unknown exception";
     }
@@ -141,7 +132,7 @@ int main(int argc, char** argv) {
     std::cerr << "stablebc: error: " << e.what() << "\n";
     return stablebc::cli::kExitFailure;
   } catch (const c10::Error& e) {
-    std::cerr << "stablebc: error: " << first_line(e.what_without_backtrace()) << "\n";
+    std::cerr << "stablebc: error: " << stablebc::one_line_message(e) << "\n";
     return stablebc::cli::kExitFailure;
   } catch (const std::bad_alloc&) {
     const uint64_t limit = address_space_limit();
@@ -151,7 +142,7 @@ int main(int argc, char** argv) {
               << " MB in the machine; the data, batch or network is too large for it\n";
     return stablebc::cli::kExitFailure;
   } catch (const std::exception& e) {
-    std::cerr << "stablebc: error: " << first_line(e.what()) << "\n";
+    std::cerr << "stablebc: error: " << stablebc::one_line_message(e) << "\n";
     return stablebc::cli::kExitFailure;
   }
   return 0;

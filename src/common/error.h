@@ -12,6 +12,7 @@
 ///
 /// Tensor preconditions inside the loss and the models stay LibTorch's
 /// TORCH_CHECK (c10::Error), as LibTorch code expects.
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -54,5 +55,9 @@ class InternalError : public Error {
 /// `where` is a file name; line and column are 1-based, 0 means "not known".
 [[noreturn]] void throw_input_error(const std::string& where, int line, int column,
                                     const std::string& what);
+
+/// The message of `e` as one line, as the CLI prints it: a LibTorch error's
+/// without its C++ stack trace, and of any message its first line.
+std::string one_line_message(const std::exception& e);
 
 }  // namespace stablebc

@@ -55,20 +55,21 @@ void ExperimentFolder::refuse_foreign() const {
       throw InputError(root_ + " exists and is not a stablebc results folder; choose another --out");
 }
 
+void ExperimentFolder::check_claim(const std::string& task, const GridSettings& grid) const {
+  if (!has_marker()) return refuse_foreign();
+  const auto stored = read();
+  if (stored.task != task)
+    throw InputError(fmt::format("{} holds results of task '{}', not '{}'; choose another --out", root_, stored.task,
+                                 task));
+  for (const auto& d : run_defining_differences(stored.grid, grid))
+    throw InputError(fmt::format("{} holds results made with {} {}, this run asks for {}; choose another --out", root_,
+                                 d.flag, d.was, d.now));
+}
+
 void ExperimentFolder::claim(const std::string& task, const GridSettings& grid) const {
+  check_claim(task, grid);  // with the marker missing: again, now that the caller holds the lock
   const std::string mine = reproduce_settings_json(task, grid);
-  if (has_marker()) {
-    const auto stored = read();
-    if (stored.task != task)
-      throw InputError(fmt::format("{} holds results of task '{}', not '{}'; choose another --out", root_,
-                                   stored.task, task));
-    for (const auto& d : run_defining_differences(stored.grid, grid))
-      throw InputError(fmt::format("{} holds results made with {} {}, this run asks for {}; choose another --out",
-                                   root_, d.flag, d.was, d.now));
-    if (read_text_file(marker()) == mine) return;
-  } else {
-    refuse_foreign();  // again, now that the caller holds the lock
-  }
+  if (has_marker() && read_text_file(marker()) == mine) return;
   write_text_atomically(marker(), mine);
 }
 

@@ -64,6 +64,10 @@ class ExperimentFolder {
   /// `reproduce --config DIR/experiment.json` repeats the grid. InputError
   /// naming the difference ("choose another --out").
   void claim(const std::string& task, const GridSettings& grid) const;
+  /// What claim() would refuse, refused the same way, without writing
+  /// anything: the plan of `reproduce --all` checks every folder with it
+  /// before the first run.
+  void check_claim(const std::string& task, const GridSettings& grid) const;
   /// Takes the folder's lock (common/folder_lock.h) for `what`.
   std::unique_ptr<FolderLock> lock(const std::string& what, FolderLock::Mode mode) const;
   /// The record of `key` in this folder of `task` whose grid is `grid`,

@@ -108,7 +108,7 @@ std::string record_config(const std::string& config_json, const std::string& out
   return config.dump();
 }
 
-RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store) {
+RunRecord execute_run(const RunGrid& grid, const RunKey& key, PreparedRun prepared) {
   const auto& task = grid.task();
   const auto& o = grid.options();
   RunRecord r;
@@ -119,7 +119,6 @@ RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store) 
   r.command = run_command(task.name(), o, key);
   r.code = code_version();
   r.blas = blas_kernels();
-  auto prepared = prepare_run(grid, key, store);
   r.data_seed = prepared.data.seed;
   r.collect_seconds = prepared.seconds;  // with the visual autoencoder's training, which no other field counts
   const auto& demos = prepared.data.demos;

@@ -30,8 +30,9 @@ struct PreparedRun {
 /// Runs on the calling thread, which must have torch set to one thread.
 PreparedRun prepare_run(const RunGrid& grid, const RunKey& key, DataStore& store);
 
-/// Prepares, trains and evaluates `key`; the record is the caller's to save.
-RunRecord execute_run(const RunGrid& grid, const RunKey& key, DataStore& store);
+/// Trains and evaluates `key` on what prepare_run made for it; the record is
+/// the caller's to save.
+RunRecord execute_run(const RunGrid& grid, const RunKey& key, PreparedRun prepared);
 
 /// The command that runs exactly `key` of the grid `options` describes, from
 /// inside its results folder (with --out set to "."): every run-defining

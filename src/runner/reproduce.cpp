@@ -12,8 +12,8 @@
 
 namespace stablebc::experiments {
 
-void schedule_runs(const tasks::Task& task, std::vector<RunKey>& runs) {
-  auto cost = [&](const RunKey& k) { return task.estimated_run_seconds(k.algorithm, k.amount); };
+void schedule_runs(const RunCosts& costs, std::vector<RunKey>& runs) {
+  auto cost = [&](const RunKey& k) { return costs.seconds(k); };
   std::stable_sort(runs.begin(), runs.end(), [&](const RunKey& a, const RunKey& b) {
     if (a.amount != b.amount) return a.amount < b.amount;
     return cost(a) > cost(b);
@@ -36,17 +36,22 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   // The finished runs read back (a corrupt record stops here with its name), the rest to do.
   std::vector<RunRecord> records;
   std::vector<RunKey> todo;
+  RunCosts costs(task);
   for (const auto& key : grid.runs()) {
-    if (std::filesystem::exists(folder.record_path(key))) records.push_back(folder.record(task.name(), key, o));
-    else todo.push_back(key);
+    if (std::filesystem::exists(folder.record_path(key))) {
+      records.push_back(folder.record(task.name(), key, o));
+      costs.measured(records.back());
+    } else {
+      todo.push_back(key);
+    }
   }
-  schedule_runs(task, todo);
+  schedule_runs(costs, todo);
   if (!o.emit_jobs.empty()) {
     write_job_lists(task, o, todo, grid.plans(), log);
   } else if (o.data_only) {
     prepare_data(grid, todo, log);
   } else {
-    for (auto& r : run_pool(grid, todo, records, log)) records.push_back(std::move(r));
+    for (auto& r : run_pool(grid, costs, todo, records, log)) records.push_back(std::move(r));
   }
   return records;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "stablebc/runner/grid_settings.h"
+#include "stablebc/runner/run_costs.h"
 #include "stablebc/runner/run_record.h"
 #include "stablebc/tasks/task.h"
 
@@ -40,7 +41,9 @@ struct ReproduceOptions : GridSettings {
   int64_t max_array_size = 1001;
   std::string executable = "stablebc";  ///< the binary the job lists call
   /// Called after each finished run with the grid's estimated wall seconds
-  /// left, serialised with the progress lines (may be empty).
+  /// left, serialised with the progress lines (may be empty): under the
+  /// pool's log mutex, so it must not log through the pool's DataStore.
+  /// An exception from it stops the pool and is rethrown.
   std::function<void(const RunRecord&, double seconds_left)> on_run;
 };
 
@@ -49,8 +52,9 @@ struct ReproduceOptions : GridSettings {
 /// and repetition of the cheap amounts) rather than a scatter; within one
 /// amount the costlier algorithms first, so its jobs end close together. The
 /// price: the costliest runs of a grid come last, so with more cores than runs
-/// left at the end some cores wait for the last large runs.
-void schedule_runs(const tasks::Task& task, std::vector<RunKey>& runs);
+/// left at the end some cores wait for the last large runs. Costs are
+/// `costs`' (the model corrected by the grid's finished runs).
+void schedule_runs(const RunCosts& costs, std::vector<RunKey>& runs);
 
 /// Runs what is missing of the grid (or, with `emit_jobs`, writes its job
 /// lists; with `data_only`, makes only its data) and returns every record of

@@ -4,10 +4,22 @@
 
 namespace stablebc::experiments {
 
+// An item that took under a second was loaded (made by an earlier process,
+// or found in a shared folder), not made: it says nothing of the cost of the
+// items still to make.
+constexpr double kLoadedSeconds = 1.0;
+
+void RunEta::data_present(const std::string& data_id, double data_seconds) {
+  present_.insert(data_id);
+  if (data_seconds <= 0) return;
+  auto& cost = made_[data_id];
+  cost = std::max(cost, data_seconds);
+}
+
 void RunEta::planned(const std::string& data_id, double estimate_seconds) {
   estimate_left_ += estimate_seconds;
   ++runs_left_;
-  needed_.insert(data_id);
+  ++needed_[data_id];
 }
 
 void RunEta::finished(const std::string& data_id, double estimate_seconds, double run_seconds,
@@ -16,11 +28,23 @@ void RunEta::finished(const std::string& data_id, double estimate_seconds, doubl
   estimate_done_ += estimate_seconds;
   run_seconds_ += run_seconds;
   if (runs_left_ > 0) --runs_left_;
+  release(data_id);
   if (present_.count(data_id)) return;
   // The runs sharing an item finish in any order; the one that made it
   // reports its cost, the others only their loading.
   auto& cost = made_[data_id];
   cost = std::max(cost, data_seconds);
+}
+
+void RunEta::dropped(const std::string& data_id, double estimate_seconds) {
+  estimate_left_ = std::max(0.0, estimate_left_ - estimate_seconds);
+  if (runs_left_ > 0) --runs_left_;
+  release(data_id);
+}
+
+void RunEta::release(const std::string& data_id) {
+  const auto it = needed_.find(data_id);
+  if (it != needed_.end() && --it->second == 0) needed_.erase(it);
 }
 
 std::string RunEta::kind_of(const std::string& data_id) {
@@ -45,14 +69,10 @@ double amount_of(const std::string& kind) {
 }  // namespace
 
 double RunEta::item_seconds(const std::string& kind) const {
-  // An item that took under a second was loaded (made by an earlier
-  // process, or found in a shared folder), not made: it says nothing of the
-  // cost of the items still to make.
-  constexpr double kLoaded = 1.0;
   double all = 0, of_kind = 0, per_amount = 0, amounts = 0;
   size_t n_all = 0, n_kind = 0;
   for (const auto& [id, cost] : made_) {
-    if (cost < kLoaded) continue;
+    if (cost < kLoadedSeconds) continue;
     all += cost, ++n_all;
     const auto k = kind_of(id);
     if (k == kind) of_kind += cost, ++n_kind;
@@ -71,15 +91,25 @@ bool RunEta::to_make(const std::string& data_id) const { return !present_.count(
 
 size_t RunEta::data_left() const {
   size_t left = 0;
-  for (const auto& id : needed_) left += to_make(id);
+  for (const auto& [id, runs] : needed_) left += to_make(id);
   return left;
+}
+
+double RunEta::data_seconds_left() const {
+  double left = 0;
+  for (const auto& [id, runs] : needed_)
+    if (to_make(id)) left += item_seconds(kind_of(id));
+  return left;
+}
+
+bool RunEta::data_priced() const {
+  return std::any_of(made_.begin(), made_.end(), [](const auto& item) { return item.second >= kLoadedSeconds; });
 }
 
 double RunEta::seconds_left() const {
   // Until a run has finished, the estimates stand as they are.
   double left = estimate_done_ > 0 ? estimate_left_ * run_seconds_ / estimate_done_ : estimate_left_;
-  for (const auto& id : needed_)
-    if (to_make(id)) left += item_seconds(kind_of(id));
+  left += data_seconds_left();
   const size_t jobs = std::max<size_t>(1, std::min(static_cast<size_t>(jobs_), runs_left_));
   return left / static_cast<double>(jobs);
 }

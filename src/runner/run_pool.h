@@ -6,17 +6,31 @@
 #include <iosfwd>
 #include <vector>
 
+#include "stablebc/common/error.h"
+#include "stablebc/runner/run_costs.h"
 #include "stablebc/runner/run_grid.h"
 #include "stablebc/runner/run_record.h"
 
 namespace stablebc::experiments {
 
+/// Runs failing in a row stopped the pool: their cause is likely not one
+/// run's (a full disk, a broken build), so `reproduce --all` stops there too.
+class GridStopped : public Error {
+ public:
+  using Error::Error;
+};
+
 /// Runs `todo` in its order on the grid's jobs (0: every core), each worker
 /// with torch on one thread, and returns their records. `finished` are the
 /// grid's records made before (they count in the progress, and the data they
-/// made is there for the ETA). The first failure stops the pool (runs under
-/// way finish) and is rethrown.
-std::vector<RunRecord> run_pool(const RunGrid& grid, const std::vector<RunKey>& todo,
+/// made is there for the ETA); `costs` estimates the runs left for it. The
+/// pool goes on past a failed run (a line in the log names it; no record is
+/// saved for it; the runs sharing data whose making failed fail at once) and
+/// rethrows the first failure once the others are done. Three failures in a
+/// row, with no run finishing between them, stop it early (runs under way
+/// finish): GridStopped. An exception from the options' on_run stops it too
+/// and is rethrown.
+std::vector<RunRecord> run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
                                 const std::vector<RunRecord>& finished, std::ostream& log);
 
 /// Only the data of `todo` (collected, prepared), on this thread: a job

@@ -42,6 +42,8 @@ struct RunRecord {
   /// its data; a run that waits for another's counts no wait). train, eval: wall
   /// seconds of the run's one core.
   double collect_seconds = 0, train_seconds = 0, eval_seconds = 0;
+  /// The run's own seconds, its data apart (what run costs and ETAs weigh).
+  double train_eval_seconds() const { return train_seconds + eval_seconds; }
   int64_t train_rows = 0;
   double final_loss = 0;
   std::map<int, TestMetrics> tests;   ///< test case -> metrics

@@ -25,10 +25,14 @@ struct AllOptions {
   std::function<void(size_t done, size_t total)> on_run;
 };
 
-/// Prints the plan (runs per task, already finished, estimated time), then
-/// runs every task's grid, one progress line per finished run with the ETA
-/// over the whole profile, and at the end writes the claims report over the
-/// whole folder (reports/paper_report.h).
+/// Prints the plan (runs per task, already finished, estimated time, data
+/// items to make), then runs every task's grid, one progress line per
+/// finished run with the ETA over the whole profile, and at the end writes
+/// the claims report over the whole folder (reports/paper_report.h).
+/// InputError before anything runs, naming every folder and finished record
+/// a task's reproduction would refuse (all of them, after the plan). A task
+/// whose runs fail keeps its finished records and leaves the later tasks to
+/// run; its first failure is rethrown after the report.
 void reproduce_all(const Profile& profile, const AllOptions& options, std::ostream& log);
 
 }  // namespace stablebc::experiments

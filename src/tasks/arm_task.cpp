@@ -139,9 +139,11 @@ ArmTask::ArmTask(envs::ArmMode mode, ArmTaskConfig config)
                    {2, "starts outside the training region", "success rate", false},
                    {3, "pushed for 0.2 s", "success rate", false},
                    {4, "goals and obstacles outside the training box", "success rate", false}};
-        // Measured at 20 demonstrations (500 epochs, 4 x 100 rollouts): BC 5 s of
-        // training and 5 s of evaluation; Stable-BC 43 s (velocity), 73 s (acceleration).
-        i.cost = {4, 0.3, 1, velocity ? 5.0 : 7.0};
+        // Fitted to the 350 runs of the arm grid (0.6.0; training and evaluation,
+        // 500 epochs, 4 x 100 rollouts): BC 10 s at 5 demonstrations to 34 s at
+        // 100; Stable-BC 7.5x BC at 100 in velocity mode, 14.5x in acceleration
+        // mode. The whole grid: 12.1 CPU-hours modelled, 12.0 measured.
+        i.cost = {9, 0.25, 1, velocity ? 8.0 : 14.0};
         i.pool_format = "robomimic";  // a robot team's demonstration files
         i.eval_backend = "runtime";    // the control loops' runtime
         i.has_camera = true;           // MuJoCo's renderer: eval --video

@@ -87,7 +87,7 @@ void Task::check_policy(const models::ExportedPolicy& policy) const {
 double Task::estimated_run_seconds(const std::string& name, int64_t amount) const {
   const auto& alg = algorithm(name);
   const auto& c = info_.cost;
-  const double bc = c.a + c.b * std::pow(static_cast<double>(amount), c.p);
+  const double bc = c.a + c.b * std::pow(static_cast<double>(amount) * alg.row_factor, c.p);
   return bc * (alg.loss == algorithms::Loss::kStableBC ? c.stable_bc : 1.0) * alg.relative_cost;
 }
 

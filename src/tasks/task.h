@@ -55,8 +55,10 @@ struct TestCondition {
 /// for its ETA, planning only: a BC run on `amount` takes a + b * amount^p
 /// seconds (fitted to runs on the 2-core machine of this project), a
 /// Stable-BC run `stable_bc` times that (the loss's cost depends on the task:
-/// the Jacobian's size, the model-based form). An algorithm multiplies it by
-/// its relative_cost (algorithms/algorithm.h).
+/// the Jacobian's size, the model-based form). An algorithm that trains on
+/// more rows (CCIL) costs that of its row_factor times the amount, times its
+/// relative_cost (algorithms/algorithm.h). The runner corrects the model by
+/// the runs it has measured (runner/run_costs.h).
 struct RunCost {
   double a = 20, b = 0.5, p = 1;
   double stable_bc = 2;
@@ -138,8 +140,9 @@ class Task {
 
   /// The algorithm `name`; UsageError unless this task supports it.
   const algorithms::Algorithm& algorithm(const std::string& name) const;
-  /// Seconds of one core a run of `algorithm` on `amount` takes (RunCost
-  /// times the algorithm's relative_cost): the one cost model of the runner.
+  /// Seconds of one core a run of `algorithm` on `amount` takes, its data
+  /// apart (RunCost at the algorithm's row_factor times the amount, times its
+  /// relative_cost): the model that runner/run_costs.h corrects by measurements.
   double estimated_run_seconds(const std::string& algorithm, int64_t amount) const;
   /// train_defaults() with `algorithm`'s loss applied.
   training::TrainRunConfig train_config(const std::string& algorithm) const;

@@ -19,6 +19,7 @@ TEST(AlgorithmRegistry, NamesAreUniqueAndEveryReferenceResolves) {
     EXPECT_TRUE(names.insert(a.name).second) << "duplicate " << a.name;
     EXPECT_FALSE(a.label.empty()) << a.name;
     EXPECT_GT(a.relative_cost, 0) << a.name;
+    EXPECT_GE(a.row_factor, 1) << a.name;
   }
   for (const auto& a : all_algorithms()) {
     for (const auto& b : a.compared_with) {

@@ -16,6 +16,7 @@
 #include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/grid_run.h"
 #include "stablebc/runner/reproduce.h"
+#include "stablebc/runner/run_pool.h"
 #include "stablebc/reports/summary_report.h"
 #include "stablebc/runner/run_record.h"
 #include "stablebc/tasks/intersection_task.h"
@@ -98,7 +99,8 @@ TEST(Reproduce, WritesRecordsSummaryAndFigureAndResumes) {
 TEST(Reproduce, SchedulesTheSmallestAmountFirstAndTheCostlierAlgorithmFirstWithinIt) {
   std::vector<RunKey> runs{{"bc", 20, 0}, {"stable_bc", 20, 0}, {"bc", 5, 0},
                            {"stable_bc", 5, 1}, {"bc", 5, 1},  {"stable_bc", 5, 0}};
-  schedule_runs(tasks::IntersectionTask(), runs);
+  const tasks::IntersectionTask task;
+  schedule_runs(RunCosts(task), runs);
   std::vector<std::string> ids;
   for (const auto& k : runs) ids.push_back(k.id());
   EXPECT_EQ(ids, (std::vector<std::string>{"stable_bc/demos5_rep1", "stable_bc/demos5_rep0", "bc/demos5_rep0",
@@ -181,6 +183,83 @@ TEST(Reproduce, RefusesAnotherTasksFolderAndCorruptRecords) {
                                 "{\"task\": \"intersection\", \"seed\": 0, \"epochs\": 3, \"rollouts\": 3}");
   stablebc::testing::write_file(out + "/runs/bc/demos2_rep1.json", "{\"task\": \"intersection\", \"alg");
   EXPECT_THROW_WITH(reproduce(task, tiny(out), log), InputError, "demos2_rep1.json", "corrupt run record");
+}
+
+// One run's failure (here a damaged checkpoint in its folder) costs that run:
+// the others finish and keep their records, the log names the failed run, and
+// the first failure is rethrown once they are done. Three failures in a row
+// stop the pool: the cause is then not one run's.
+TEST(Reproduce, AFailedRunCostsOnlyThatRunAndThreeInARowStop) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  const std::string out = dir.file("exp");
+  auto o = tiny(out);
+  o.jobs = 1;  // the failures in a row below, one at a time
+  o.reps = 1;
+  std::ostringstream log;
+  ASSERT_EQ(reproduce(task, o, log).size(), 2u);
+  auto damage = [&](const std::string& run) { stablebc::testing::damage_checkpoint(out + "/runs/" + run); };
+  damage("stable_bc/demos2_rep1");
+  o.reps = 3;
+  std::ostringstream one;
+  EXPECT_THROW_WITH(reproduce(task, o, one), InputError, "stable_bc/demos2_rep1/checkpoint.pt");
+  EXPECT_NE(one.str().find("stable_bc/demos2_rep1 failed, no record saved: "), std::string::npos) << one.str();
+  EXPECT_NE(one.str().find("1 of 4 runs failed, 3 finished with their records saved"), std::string::npos) << one.str();
+  EXPECT_FALSE(fs::exists(out + "/runs/stable_bc/demos2_rep1.json"));
+  for (const char* run : {"stable_bc/demos2_rep2", "bc/demos2_rep1", "bc/demos2_rep2"})
+    EXPECT_TRUE(fs::exists(out + "/runs/" + std::string(run) + ".json")) << run;
+
+  // The same command goes on from them (the failed run and two more
+  // repetitions, every one damaged): three fail, two are not started.
+  o.reps = 5;
+  for (const char* run : {"stable_bc/demos2_rep3", "stable_bc/demos2_rep4", "bc/demos2_rep3", "bc/demos2_rep4"})
+    damage(run);
+  std::ostringstream three;
+  EXPECT_THROW_WITH(reproduce(task, o, three), GridStopped, "task intersection: 3 runs failed in a row",
+                    "checkpoint.pt");
+  EXPECT_NE(three.str().find("5 already finished, 5 to do"), std::string::npos) << three.str();
+  EXPECT_NE(three.str().find("3 runs failed in a row: stopping"), std::string::npos) << three.str();
+  EXPECT_NE(three.str().find("3 of 5 runs failed, 2 not started, 0 finished"), std::string::npos)
+      << three.str();
+}
+
+// A run whose shared data failed to be made or read fails the runs sharing
+// it at once (it would fail the same way again), with the reason.
+TEST(Reproduce, TheRunsSharingDataThatFailedAreNotRunAgain) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  const std::string out = dir.file("exp");
+  auto o = tiny(out);
+  o.jobs = 1;
+  o.reps = 1;
+  std::ostringstream log;
+  ASSERT_EQ(reproduce(task, o, log).size(), 2u);
+  stablebc::testing::write_file(out + "/data/demos2_rep1.csv", "x0,u0\n1,2,3\n");
+  o.reps = 2;
+  std::ostringstream again;
+  EXPECT_THROW_WITH(reproduce(task, o, again), InputError, "demos2_rep1.csv");
+  const auto text = again.str();
+  const auto first = text.find(" failed, no record saved: ");
+  ASSERT_NE(first, std::string::npos) << text;
+  EXPECT_NE(text.find("/demos2_rep1.csv", first), std::string::npos) << text;
+  EXPECT_NE(text.find("/demos2_rep1 not run, no record saved: its data (demos2_rep1) failed for "), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("2 of 2 runs failed, 0 finished"), std::string::npos) << text;
+
+  // Runs under way together when their data fails fail the same way, but as
+  // one failure of the data, not three in a row (which would stop the pool).
+  o.algorithms = {"bc", "stable_bc", "ccil"};
+  o.reps = 1;
+  o.jobs = 3;
+  const std::string par = dir.file("par");
+  o.out_dir = par;
+  ASSERT_EQ(reproduce(task, o, log).size(), 3u);
+  stablebc::testing::write_file(par + "/data/demos2_rep1.csv", "x0,u0\n1,2,3\n");
+  o.reps = 2;
+  std::ostringstream together;
+  EXPECT_THROW_WITH(reproduce(task, o, together), InputError, "demos2_rep1.csv");
+  EXPECT_EQ(together.str().find("in a row"), std::string::npos) << together.str();
+  EXPECT_NE(together.str().find("3 of 3 runs failed, 0 finished"), std::string::npos) << together.str();
 }
 
 TEST(Reproduce, RecordsKeepPathsInsideTheResultsFolderRelative) {

@@ -89,6 +89,41 @@ TEST(RunEta, AnAmountNotMadeYetCostsInProportionToItsAmount) {
   EXPECT_NEAR(eta.seconds_left(), 320.0 / 750.0 * 1000.0 + 160.0, 1e-6);
 }
 
+TEST(RunEta, DataAnEarlierProcessMadePricesTheItemsStillToMake) {
+  // A resumed grid: rep 0's pool took 200 s by its record, rep 1's is to make.
+  RunEta eta(1);
+  EXPECT_FALSE(eta.data_priced());
+  eta.data_present("expert_rep0", 200);
+  eta.data_present("expert_rep0", 0.1);  // another run's record: it loaded the pool
+  eta.planned("expert_rep0", 5);
+  eta.planned("expert_rep1", 5);
+  EXPECT_TRUE(eta.data_priced());
+  EXPECT_EQ(eta.data_left(), 1u);
+  EXPECT_NEAR(eta.data_seconds_left(), 200.0, kTol);
+  EXPECT_NEAR(eta.seconds_left(), 2 * 5 + 200.0, kTol);
+  // Items loaded in under a second say nothing of the cost of making one.
+  RunEta loaded(1);
+  loaded.data_present("expert_rep0", 0.5);
+  loaded.planned("expert_rep1", 5);
+  EXPECT_FALSE(loaded.data_priced());
+  EXPECT_EQ(loaded.data_left(), 1u);
+  EXPECT_NEAR(loaded.data_seconds_left(), 0.0, kTol);
+}
+
+TEST(RunEta, AFailedRunsDataLeavesTheTimeLeftUnlessAnotherRunNeedsIt) {
+  RunEta eta(1);
+  eta.data_present("d", 100);
+  eta.planned("demos5_rep0", 10);
+  eta.planned("demos5_rep1", 10);
+  eta.planned("demos5_rep1", 10);
+  EXPECT_EQ(eta.data_left(), 2u);
+  eta.dropped("demos5_rep0", 10);  // its data is needed by no other run
+  EXPECT_EQ(eta.data_left(), 1u);
+  eta.dropped("demos5_rep1", 10);  // another run still needs this one's
+  EXPECT_EQ(eta.data_left(), 1u);
+  EXPECT_NEAR(eta.seconds_left(), 10 + 100.0, kTol);
+}
+
 TEST(RunEta, NoMoreJobsThanRunsLeft) {
   RunEta eta(2);
   eta.data_present("d");

@@ -10,4 +10,8 @@ namespace stablebc::testing {
 // test, 2 parallel jobs, into `out`. Tests change the fields they are about.
 experiments::ReproduceOptions small_grid(const std::string& out);
 
+// Leaves a damaged checkpoint in a run's folder (made if missing), which makes
+// that run fail when it resumes its training from it.
+void damage_checkpoint(const std::string& run_dir);
+
 }  // namespace stablebc::testing
