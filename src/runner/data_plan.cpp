@@ -44,6 +44,9 @@ class FreshDemos final : public DataPlan {
     return d;
   }
   std::string data_id(const RunKey& key) const override { return key.name(); }
+  bool made(const RunKey& key, const std::string& out_dir) const override {
+    return fs::exists(ExperimentFolder(out_dir).data_file(key.name() + ".csv"));
+  }
 
  private:
   const tasks::Task& task_;
@@ -72,8 +75,7 @@ class NestedPool final : public DataPlan {
     RunData d;
     d.seed = derive_seed(seed_, own_ ? SeedPurpose::kOwnRounds : SeedPurpose::kNestedPool,
                          {static_cast<uint64_t>(key.rep)});
-    const std::string path =
-        ExperimentFolder(store.out_dir()).data_file(fmt::format("{}_rep{}{}", name_, key.rep, pool_extension(task_)));
+    const std::string path = pool_path(key, store.out_dir());
     const auto held = store.hold(path);
     if (!own_) store.adopt(path);  // an algorithm's own rounds depend on its training settings
     datasets::Dataset pool;
@@ -92,8 +94,15 @@ class NestedPool final : public DataPlan {
     return d;
   }
   std::string data_id(const RunKey& key) const override { return fmt::format("{}_rep{}", name_, key.rep); }
+  bool made(const RunKey& key, const std::string& out_dir) const override {
+    return fs::exists(pool_path(key, out_dir));
+  }
 
  private:
+  std::string pool_path(const RunKey& key, const std::string& out_dir) const {
+    return ExperimentFolder(out_dir).data_file(fmt::format("{}_rep{}{}", name_, key.rep, pool_extension(task_)));
+  }
+
   const tasks::Task& task_;
   const algorithms::Algorithm* own_;  // null: the expert's demonstrations
   std::vector<int64_t> rounds_;
@@ -123,10 +132,19 @@ class SubjectPools final : public DataPlan {
     for (int64_t s : subjects_.subjects_for(key.amount, key.rep)) id += fmt::format("_{}", s + 1);
     return id;
   }
+  bool made(const RunKey& key, const std::string& out_dir) const override {
+    for (int64_t s : subjects_.subjects_for(key.amount, key.rep))
+      if (!fs::exists(recording_path(s, out_dir))) return false;
+    return true;
+  }
 
  private:
+  static std::string recording_path(int64_t subject, const std::string& out_dir) {
+    return ExperimentFolder(out_dir).data_file(fmt::format("subject{}.csv", subject + 1));
+  }
+
   datasets::Dataset recording_of(int64_t subject, const RunKey& key, DataStore& store) const {
-    const std::string path = ExperimentFolder(store.out_dir()).data_file(fmt::format("subject{}.csv", subject + 1));
+    const std::string path = recording_path(subject, store.out_dir());
     const auto held = store.hold(path);
     store.adopt(path);
     store.adopt(ExperimentFolder(store.out_dir()).data_file(fmt::format("subject{}_report.txt", subject + 1)));

@@ -67,6 +67,12 @@ class DataPlan {
   /// Names the data `key` trains on: runs with the same id share it (the
   /// data jobs of a job list collect each id once).
   virtual std::string data_id(const RunKey& key) const = 0;
+  /// Whether the data `key` trains on is already in the results folder
+  /// `out_dir` (a run killed before its record left it), so that data() would
+  /// load it rather than make it: for the plans and ETAs, which count it as
+  /// made. By the files' presence (they are written whole or not at all); a
+  /// pool on disk is taken to hold the grid's largest count, as it was made.
+  virtual bool made(const RunKey& key, const std::string& out_dir) const = 0;
 };
 
 /// The plan for `algorithm` in a grid of `demo_counts` with base seed `seed`:

@@ -94,4 +94,9 @@ std::string RunGrid::shared_item(const RunKey& key) const {
   return task_.info().trains_encoder ? ExperimentFolder::prepared_name(key) : plan(key.algorithm).data_id(key);
 }
 
+bool RunGrid::shared_item_made(const RunKey& key) const {
+  if (!plan(key.algorithm).made(key, options_.out_dir)) return false;
+  return !task_.info().trains_encoder || task_.prepared(ExperimentFolder(options_.out_dir).prepared_dir(key));
+}
+
 }  // namespace stablebc::experiments

@@ -35,6 +35,10 @@ class RunGrid {
   /// data or, where the task trains an encoder on it (per amount and
   /// repetition, the costlier part), the encoder.
   std::string shared_item(const RunKey& key) const;
+  /// Whether shared_item(key) is already in the results folder (its data
+  /// files and the task's preparation of them): a run killed before its
+  /// record left it, and the first run to need it will load it.
+  bool shared_item_made(const RunKey& key) const;
 
  private:
   const tasks::Task& task_;

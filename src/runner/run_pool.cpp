@@ -52,7 +52,11 @@ class Progress {
     // first, so the time per run done so far would promise too much) and
     // counts apart the items still to make (RunGrid::shared_item).
     for (const auto& r : finished) eta_.data_present(grid.shared_item(r.key), r.collect_seconds);
-    for (const auto& key : todo) eta_.planned(grid.shared_item(key), estimate(key));
+    for (const auto& key : todo) {
+      eta_.planned(grid.shared_item(key), estimate(key));
+      // made by a run killed before its record (a file's presence, no reading)
+      if (grid.shared_item_made(key)) eta_.data_present(grid.shared_item(key));
+    }
   }
 
   void started() { ++running_; }

@@ -99,6 +99,8 @@ Planned plan_task(const TaskGrid& g, const AllOptions& o, int jobs, std::vector<
   for (const auto& key : left_keys) {
     p.estimate += p.costs->seconds(key);  // corrected by every finished run
     data.planned(grid.shared_item(key), 0);
+    // Data a killed run made and no record counts: the run left will load it.
+    if (grid.shared_item_made(key)) data.data_present(grid.shared_item(key));
   }
   p.data_items = data.data_left();
   p.data_seconds = data.data_seconds_left();

@@ -128,6 +128,9 @@ class Task {
   /// points config.encoder_path at it). Progress to `log` (may be null).
   virtual void prepare(training::TrainRunConfig& /*config*/, const datasets::Dataset& /*demos*/,
                        const std::string& /*work_dir*/, std::ostream* /*log*/) const {}
+  /// Whether prepare()'s work is already in work_dir (a later prepare()
+  /// would reuse it); for plans and ETAs. Tasks without such work: true.
+  virtual bool prepared(const std::string& /*work_dir*/) const { return true; }
   /// Throws InputError naming `source` when loaded data breaks the task's
   /// rules beyond its dimensions (e.g. pixel values outside 0..255).
   virtual void validate_data(const datasets::Dataset& /*data*/, const std::string& /*source*/) const {}

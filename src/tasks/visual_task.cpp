@@ -138,13 +138,17 @@ void VisualTask::validate_data(const datasets::Dataset& data, const std::string&
     }
 }
 
+bool VisualTask::prepared(const std::string& work_dir) const {
+  return std::filesystem::exists(work_dir + "/autoencoder.pt");
+}
+
 void VisualTask::prepare(training::TrainRunConfig& config, const datasets::Dataset& demos,
                          const std::string& work_dir, std::ostream* log) const {
   // The user's: run_training loads it and checks that it takes the data's pixels.
   if (!config.encoder_path.empty()) return;
   const std::string path = work_dir + "/autoencoder.pt";
   config.encoder_path = path;
-  if (std::filesystem::exists(path)) {
+  if (prepared(work_dir)) {
     if (log) *log << "[autoencoder] reusing " << path << "\n";
     return;
   }

@@ -35,6 +35,8 @@ class VisualTask final : public Task, public DataPreview {
   /// already exists; then config.encoder_path names it.
   void prepare(training::TrainRunConfig& config, const datasets::Dataset& demos, const std::string& work_dir,
                std::ostream* log) const override;
+  /// work_dir/autoencoder.pt is there (prepare() saves it last).
+  bool prepared(const std::string& work_dir) const override;
   void validate_data(const datasets::Dataset& data, const std::string& source) const override;
 
   /// A PNG grid of the first images of `data` with their goals written under them.

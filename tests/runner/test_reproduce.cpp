@@ -16,12 +16,16 @@
 #include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/grid_run.h"
 #include "stablebc/runner/reproduce.h"
+#include "stablebc/runner/run_grid.h"
 #include "stablebc/runner/run_pool.h"
 #include "stablebc/reports/summary_report.h"
 #include "stablebc/runner/run_record.h"
+#include "stablebc/tasks/air_hockey_task.h"
 #include "stablebc/tasks/intersection_task.h"
+#include "stablebc/tasks/quadrotor_task.h"
 #include "stablebc/common/atomic_file.h"
 #include "stablebc/tasks/task.h"
+#include "stablebc/tasks/visual_task.h"
 #include "tests/support/small_grid.h"
 #include "tests/support/test_support.h"
 
@@ -260,6 +264,65 @@ TEST(Reproduce, TheRunsSharingDataThatFailedAreNotRunAgain) {
   EXPECT_THROW_WITH(reproduce(task, o, together), InputError, "demos2_rep1.csv");
   EXPECT_EQ(together.str().find("in a row"), std::string::npos) << together.str();
   EXPECT_NE(together.str().find("3 of 3 runs failed, 0 finished"), std::string::npos) << together.str();
+}
+
+// Data a killed run made before its record is found by the files' presence,
+// for the plans and ETAs: each plan's files, and the task's preparation
+// where it has one (the visual task's autoencoder, saved last).
+TEST(Reproduce, DataOnDiskCountsAsMadeByEachPlansFiles) {
+  TempDir dir;
+  const RunKey bc{"bc", 2, 1}, dart{"dart", 2, 1};
+  tasks::IntersectionTask intersection;  // fresh demonstrations per (amount, repetition)
+  auto o = tiny(dir.file("fresh"));
+  const RunGrid fresh(intersection, o);
+  fs::create_directories(o.out_dir + "/data");
+  EXPECT_FALSE(fresh.shared_item_made(bc));
+  stablebc::testing::write_file(o.out_dir + "/data/demos2_rep0.csv", "");
+  EXPECT_FALSE(fresh.shared_item_made(bc));  // another repetition's
+  stablebc::testing::write_file(o.out_dir + "/data/demos2_rep1.csv", "");
+  EXPECT_TRUE(fresh.shared_item_made(bc));
+
+  tasks::QuadrotorTask quadrotor;  // a nested pool per repetition, and DART's own rounds
+  auto q = tiny(dir.file("nested"));
+  q.algorithms = {"bc", "dart"};
+  const RunGrid pools(quadrotor, q);
+  fs::create_directories(q.out_dir + "/data");
+  stablebc::testing::write_file(q.out_dir + "/data/expert_rep1.csv", "");
+  EXPECT_TRUE(pools.shared_item_made(bc));
+  EXPECT_FALSE(pools.shared_item_made(dart));  // its own rounds, not the expert's pool
+  stablebc::testing::write_file(q.out_dir + "/data/" + pools.shared_item(dart) + ".csv", "");
+  EXPECT_TRUE(pools.shared_item_made(dart));
+
+  tasks::AirHockeyTask air_hockey;  // a recording per subject, pooled per (amount, repetition)
+  auto h = tiny(dir.file("subjects"));
+  h.demos = {15};
+  const RunGrid subjects(air_hockey, h);
+  fs::create_directories(h.out_dir + "/data");
+  const RunKey played{"bc", 15, 1};
+  const std::string id = subjects.shared_item(played);  // subjects_<k>_<l>...
+  ASSERT_EQ(id.rfind("subjects_", 0), 0u) << id;
+  std::vector<std::string> numbers;
+  std::stringstream in(id.substr(9));
+  for (std::string n; std::getline(in, n, '_');) numbers.push_back(n);
+  ASSERT_FALSE(numbers.empty()) << id;
+  for (const auto& n : numbers) {
+    EXPECT_FALSE(subjects.shared_item_made(played)) << "before subject " << n;
+    stablebc::testing::write_file(h.out_dir + "/data/subject" + n + ".csv", "");
+  }
+  EXPECT_TRUE(subjects.shared_item_made(played));
+
+  tasks::VisualTask visual;
+  auto v = tiny(dir.file("visual"));
+  v.algorithms = {"bc"};
+  const RunGrid nested(visual, v);
+  fs::create_directories(v.out_dir + "/data");
+  EXPECT_FALSE(nested.shared_item_made(bc));
+  stablebc::testing::write_file(v.out_dir + "/data/expert_rep1.csv", "");
+  EXPECT_FALSE(nested.shared_item_made(bc));  // its encoder is not trained yet
+  fs::create_directories(v.out_dir + "/data/demos2_rep1_prepared");
+  EXPECT_FALSE(nested.shared_item_made(bc));  // nor by a killed training's folder
+  stablebc::testing::write_file(v.out_dir + "/data/demos2_rep1_prepared/autoencoder.pt", "");
+  EXPECT_TRUE(nested.shared_item_made(bc));
 }
 
 TEST(Reproduce, RecordsKeepPathsInsideTheResultsFolderRelative) {

@@ -192,6 +192,15 @@ TEST(Profile, ThePlanPricesTheDataLeftByTheItemsTheFolderMade) {
   EXPECT_NE(plan.str().find("; their data another ~2m30s (1 item, priced by the items these folders made)"),
             std::string::npos)
       << plan.str();
+
+  // A run killed after making its data, before its record: the data is on
+  // disk (written whole), the run left will load it, and the plan counts it
+  // as made. (Its contents do not matter to the plan, which reads no data.)
+  fs::copy_file(dir.file("out/intersection/data/demos2_rep0.csv"), dir.file("out/intersection/data/demos3_rep0.csv"));
+  std::ostringstream on_disk;
+  reproduce_all(more, o, on_disk);
+  EXPECT_EQ(on_disk.str().find("data item"), std::string::npos) << on_disk.str();
+  EXPECT_EQ(on_disk.str().find("their data another"), std::string::npos) << on_disk.str();
 }
 
 // A task whose run fails keeps its other records and leaves the later tasks
