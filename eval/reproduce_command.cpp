@@ -121,10 +121,9 @@ void run_reproduce(ReproduceArgs a) {
   if (o.paper_curve.empty() && !task->info().paper_curve.empty())
     o.paper_curve = reference_data_dir() + "/" + task->info().paper_curve;
   const auto start = std::chrono::steady_clock::now();
-  const auto records = experiments::reproduce(*task, o, std::cout);
   // One job of a job list, its job lists or its data alone: the summary is the gathering run's.
+  experiments::reproduce_and_summarise(*task, o, std::cout);
   if (!o.only.empty() || !o.emit_jobs.empty() || o.data_only) return;
-  experiments::write_summary(*task, o.out_dir, records, o.paper_curve, std::cout);
   std::cout << fmt::format("[reproduce] finished in {}\n", format_duration(seconds_since(start)));
 }
 

@@ -18,6 +18,7 @@
 #include "stablebc/datasets/csv_fields.h"
 #include "stablebc/reports/cells.h"
 #include "stablebc/runner/experiment_folder.h"
+#include "stablebc/runner/run_grid.h"
 #include "stablebc/reports/markdown.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
@@ -296,6 +297,25 @@ void write_summary(const tasks::Task& task, const std::string& folder, const std
   plot_summary(task, rows, paper_curve, figure);
   log << "\n" << markdown << "\n";
   log << fmt::format("[reproduce] {}/summary.csv, {}/summary.md, {}\n", folder, folder, figure);
+}
+
+std::vector<RunRecord> reproduce_and_summarise(const tasks::Task& task, ReproduceOptions options, std::ostream& log) {
+  if (!options.only.empty() || !options.emit_jobs.empty() || options.data_only) return reproduce(task, options, log);
+  const std::string folder = options.out_dir, paper_curve = options.paper_curve;
+  options.on_runs_failed = [&](const std::vector<RunRecord>& saved) {
+    const size_t runs = RunGrid(task, options).runs().size();
+    if (saved.empty()) {
+      log << fmt::format("[reproduce] none of the grid's {} run{} has a record: no summary\n", runs, runs == 1 ? "" : "s");
+      return;
+    }
+    write_summary(task, folder, saved, paper_curve, log);
+    log << fmt::format("[reproduce] that summary is of the {} run{} saved; {} of the grid's {} have no record yet\n",
+                       saved.size(), saved.size() == 1 ? "" : "s", runs - std::min(runs, saved.size()), runs);
+    log.flush();
+  };
+  auto records = reproduce(task, options, log);
+  write_summary(task, folder, records, paper_curve, log);
+  return records;
 }
 
 }  // namespace stablebc::experiments

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "stablebc/runner/reproduce.h"
 #include "stablebc/runner/run_record.h"
 #include "stablebc/tasks/task.h"
 
@@ -51,5 +52,12 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
 /// be empty) drawn dashed.
 void write_summary(const tasks::Task& task, const std::string& folder, const std::vector<RunRecord>& records,
                    const std::string& paper_curve, std::ostream& log);
+
+/// reproduce() and then the summary of its records (write_summary), as a
+/// whole reproduction ends; one job of a job list, its job lists or its data
+/// alone get none (the gathering run's). Where runs failed, the summary of
+/// the runs saved is written before the failure is rethrown, saying how
+/// many of the grid's runs it is missing (the report reads the records).
+std::vector<RunRecord> reproduce_and_summarise(const tasks::Task& task, ReproduceOptions options, std::ostream& log);
 
 }  // namespace stablebc::experiments

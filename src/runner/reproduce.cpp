@@ -1,10 +1,13 @@
 #include "stablebc/runner/reproduce.h"
 
 #include <algorithm>
+#include <exception>
 #include <filesystem>
+#include <ostream>
 #include <utility>
 
 #include "stablebc/common/atomic_file.h"
+#include "stablebc/common/error.h"
 #include "stablebc/runner/experiment_folder.h"
 #include "stablebc/runner/job_lists.h"
 #include "stablebc/runner/run_grid.h"
@@ -51,7 +54,18 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   } else if (o.data_only) {
     prepare_data(grid, todo, log);
   } else {
-    for (auto& r : run_pool(grid, costs, todo, records, log)) records.push_back(std::move(r));
+    try {
+      run_pool(grid, costs, todo, records, log);
+    } catch (...) {
+      if (o.on_runs_failed) {
+        try {
+          o.on_runs_failed(records);
+        } catch (const std::exception& e) {
+          log << "[reproduce] the summary of the saved runs failed: " << one_line_message(e) << "\n";
+        }
+      }
+      throw;
+    }
   }
   return records;
 }

@@ -45,6 +45,12 @@ struct ReproduceOptions : GridSettings {
   /// pool's log mutex, so it must not log through the pool's DataStore.
   /// An exception from it stops the pool and is rethrown.
   std::function<void(const RunRecord&, double seconds_left)> on_run;
+  /// Called when the pool's runs failed (or it stopped), before that is
+  /// rethrown, with every record the grid has saved, those of earlier
+  /// processes and this one's (may be empty): the summary of what finished
+  /// (reproduce_and_summarise, summary_report.h). Its own failure is logged,
+  /// and the runs' failure rethrown.
+  std::function<void(const std::vector<RunRecord>& saved)> on_runs_failed;
 };
 
 /// The order in which the runs left are trained: the smallest data amount
@@ -58,7 +64,9 @@ void schedule_runs(const RunCosts& costs, std::vector<RunKey>& runs);
 
 /// Runs what is missing of the grid (or, with `emit_jobs`, writes its job
 /// lists; with `data_only`, makes only its data) and returns every record of
-/// it made so far. The summary is write_summary's (summary_report.h).
+/// it made so far. The summary is write_summary's (summary_report.h); where
+/// runs failed, `on_runs_failed` gets the records saved before the first
+/// failure is rethrown.
 std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions& options,
                                  std::ostream& log);
 

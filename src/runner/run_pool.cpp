@@ -113,11 +113,11 @@ class Progress {
 // disk, a broken build): the pool stops.
 class Pool {
  public:
-  Pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
-       const std::vector<RunRecord>& finished, int jobs, std::ostream& log)
+  Pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo, std::vector<RunRecord>& records,
+       int jobs, std::ostream& log)
       : grid_(grid), todo_(todo), folder_(grid.options().out_dir), log_(log),
         store_(grid.options().out_dir, log, mu_, grid.options().shared_data),
-        progress_(grid, costs, todo, finished, jobs, log) {}
+        progress_(grid, costs, todo, records, jobs, log), records_(records) {}
 
   // Every worker's loop; an exception escaping a run's bookkeeping (or the
   // caller's on_run, which asks the pool to stop) stops the pool.
@@ -133,14 +133,16 @@ class Pool {
     }
   }
 
-  std::vector<RunRecord> result() {
+  // Rethrows what stopped the pool or the first failure; nothing if every run finished.
+  void result() {
     if (stop_) std::rethrow_exception(stop_);
-    if (!first_failure_) return std::move(made_);
-    const size_t not_started = todo_.size() - std::min(todo_.size(), made_.size() + failures_);
+    if (!first_failure_) return;
+    const size_t not_started = todo_.size() - std::min(todo_.size(), made_ + failures_);
     log_ << fmt::format("[reproduce] task {}: {} of {} runs failed{}, {} finished with their records saved; the "
-                        "same command goes on from the records once the cause is fixed. The first failure:\n",
+                        "same command goes on from the records once the cause is fixed (the error at the end is "
+                        "the first failure)\n",
                         grid_.task().name(), failures_, todo_.size(),
-                        not_started ? fmt::format(", {} not started", not_started) : "", made_.size());
+                        not_started ? fmt::format(", {} not started", not_started) : "", made_);
     log_.flush();
     if (stopped_early_)
       throw GridStopped(fmt::format("task {}: {} runs failed in a row, so its runs stopped; the first of them: {}",
@@ -192,8 +194,9 @@ class Pool {
     }
     failures_in_a_row_ = 0;
     const double left = progress_.finished(key, record);
-    made_.push_back(std::move(record));
-    if (const auto& on_run = grid_.options().on_run; on_run && !stop_) on_run(made_.back(), left);
+    records_.push_back(std::move(record));
+    ++made_;
+    if (const auto& on_run = grid_.options().on_run; on_run && !stop_) on_run(records_.back(), left);
     return true;
   }
 
@@ -230,7 +233,8 @@ class Pool {
   DataStore store_;
   Progress progress_;
   std::atomic<size_t> next_{0};
-  std::vector<RunRecord> made_;
+  std::vector<RunRecord>& records_;  // the grid's records: those before, then each saved here
+  size_t made_ = 0;                  // records saved here
   std::map<std::string, std::string> failed_data_;  // shared item@amount -> the run it failed for, and why
   std::exception_ptr first_failure_, streak_first_, stop_;  // the first failure, the first of those in a row; a stop
   size_t failures_ = 0, failures_in_a_row_ = 0;
@@ -239,21 +243,21 @@ class Pool {
 
 }  // namespace
 
-std::vector<RunRecord> run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
-                                const std::vector<RunRecord>& finished, std::ostream& log) {
+void run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
+              std::vector<RunRecord>& records, std::ostream& log) {
   const auto& o = grid.options();
   const int jobs = job_count(o);
   log << fmt::format("[reproduce] task {}: {} runs ({} already finished, {} to do) in {}, {} parallel jobs\n",
-                     grid.task().name(), todo.size() + finished.size(), finished.size(), todo.size(), o.out_dir,
+                     grid.task().name(), todo.size() + records.size(), records.size(), todo.size(), o.out_dir,
                      jobs);
   log.flush();
-  if (todo.empty()) return {};
-  Pool pool(grid, costs, todo, finished, jobs, log);
+  if (todo.empty()) return;
+  Pool pool(grid, costs, todo, records, jobs, log);
   std::vector<std::thread> threads;
   for (int j = 0; j < std::min<int>(jobs, static_cast<int>(todo.size())); ++j)
     threads.emplace_back([&] { pool.work(); });
   for (auto& t : threads) t.join();
-  return pool.result();
+  pool.result();
 }
 
 void prepare_data(const RunGrid& grid, const std::vector<RunKey>& todo, std::ostream& log) {

@@ -21,17 +21,19 @@ class GridStopped : public Error {
 };
 
 /// Runs `todo` in its order on the grid's jobs (0: every core), each worker
-/// with torch on one thread, and returns their records. `finished` are the
-/// grid's records made before (they count in the progress, and the data they
-/// made is there for the ETA); `costs` estimates the runs left for it. The
+/// with torch on one thread. `records` holds the grid's records made before
+/// (they count in the progress, and the data they made is there for the
+/// ETA) and gets each run's record appended as it is saved, so that it holds
+/// every saved record when the pool throws too; `costs` estimates the runs
+/// left. The
 /// pool goes on past a failed run (a line in the log names it; no record is
 /// saved for it; the runs sharing data whose making failed fail at once) and
 /// rethrows the first failure once the others are done. Three failures in a
 /// row, with no run finishing between them, stop it early (runs under way
 /// finish): GridStopped. An exception from the options' on_run stops it too
 /// and is rethrown.
-std::vector<RunRecord> run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
-                                const std::vector<RunRecord>& finished, std::ostream& log);
+void run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
+              std::vector<RunRecord>& records, std::ostream& log);
 
 /// Only the data of `todo` (collected, prepared), on this thread: a job
 /// list's data step.

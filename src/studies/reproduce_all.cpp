@@ -205,7 +205,7 @@ void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& lo
     // row stopped it (a cause beyond one run); the first failure is rethrown
     // after the report.
     try {
-      write_summary(*task, r.out_dir, reproduce(*task, r, log), r.paper_curve, log);
+      reproduce_and_summarise(*task, r, log);  // the summary also of a task whose runs failed
     } catch (const std::exception& e) {
       if (caller_stopped) throw;
       if (!first_failure) first_failure = std::current_exception();

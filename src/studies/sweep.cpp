@@ -255,9 +255,7 @@ std::vector<SweepRow> sweep(const tasks::Task& task, const SweepOptions& o, std:
     if (first.empty()) first = p.out_dir;
     log << fmt::format("[sweep] point {}/{}: {} in {}\n", ++point, points, folder, p.out_dir);
     log.flush();
-    auto records = reproduce(task, p, log);
-    write_summary(task, p.out_dir, records, p.paper_curve, log);
-    return records;
+    return reproduce_and_summarise(task, p, log);
   };
   Scores baseline;
   if (!o.baseline.empty()) baseline = scores_of(run_point("baseline", o.baseline, o.base.training));

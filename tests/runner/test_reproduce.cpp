@@ -229,6 +229,33 @@ TEST(Reproduce, AFailedRunCostsOnlyThatRunAndThreeInARowStop) {
 
 // A run whose shared data failed to be made or read fails the runs sharing
 // it at once (it would fail the same way again), with the reason.
+// A reproduction whose runs failed summarises those it saved; with none
+// saved it writes no summary and says why, and the failure is the run's.
+TEST(Reproduce, FailedRunsLeaveTheSummaryOfTheSavedOnes) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  auto o = tiny(dir.file("exp"));
+  o.reps = 1;
+  o.algorithms = {"bc"};
+  std::ostringstream log;
+  ASSERT_EQ(reproduce(task, o, log).size(), 1u);  // a results folder, no summary
+  fs::remove(o.out_dir + "/runs/bc/demos2_rep0.json");
+  stablebc::testing::damage_checkpoint(o.out_dir + "/runs/bc/demos2_rep0");
+  std::ostringstream none;
+  EXPECT_THROW_WITH(reproduce_and_summarise(task, o, none), InputError, "checkpoint.pt");
+  EXPECT_NE(none.str().find("none of the grid's 1 run has a record: no summary"), std::string::npos) << none.str();
+  EXPECT_FALSE(fs::exists(o.out_dir + "/summary.md"));
+  fs::remove_all(o.out_dir + "/runs/bc/demos2_rep0");
+  o.reps = 2;
+  stablebc::testing::damage_checkpoint(o.out_dir + "/runs/bc/demos2_rep1");
+  std::ostringstream one;
+  EXPECT_THROW_WITH(reproduce_and_summarise(task, o, one), InputError, "checkpoint.pt");
+  EXPECT_NE(one.str().find("that summary is of the 1 run saved; 1 of the grid's 2 have no record yet"),
+            std::string::npos)
+      << one.str();
+  EXPECT_TRUE(fs::exists(o.out_dir + "/summary.md"));
+}
+
 TEST(Reproduce, TheRunsSharingDataThatFailedAreNotRunAgain) {
   TempDir dir;
   tasks::IntersectionTask task;

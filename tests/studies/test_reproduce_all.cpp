@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "stablebc/common/atomic_file.h"
 #include "stablebc/common/error.h"
 #include "stablebc/runner/profile.h"
 #include "stablebc/runner/run_pool.h"
@@ -221,6 +222,15 @@ TEST(Profile, ATaskWhoseRunFailsLeavesTheLaterTasksToRun) {
   EXPECT_TRUE(fs::exists(dir.file("out/report.html")));
   EXPECT_NE(both.str().find("[all] profile two: 1 of 2 tasks stopped (intersection)"), std::string::npos)
       << both.str();
+  // Its summary is of the runs it saved (repetitions 0 and 2), and says so.
+  EXPECT_NE(both.str().find("that summary is of the 2 runs saved; 1 of the grid's 3 have no record yet"),
+            std::string::npos)
+      << both.str();
+  const std::string summary = read_text_file(dir.file("out/intersection/summary.md"));
+  const auto row = summary.find("| bc | 2 |");
+  ASSERT_NE(row, std::string::npos) << summary;
+  const std::string line = summary.substr(row, summary.find('\n', row) - row);
+  EXPECT_EQ(line.substr(line.size() - 5), "| 2 |") << line;  // reps
   EXPECT_EQ(both.str().find("profile two finished"), std::string::npos) << both.str();
 
   // Failures in a row stop the task's runs and the profile: their cause is
