@@ -287,11 +287,15 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
 }
 
 void write_summary(const tasks::Task& task, const std::string& folder, const std::vector<RunRecord>& records,
-                   const std::string& paper_curve, std::ostream& log) {
+                   const std::string& paper_curve, std::ostream& log, const std::string& note) {
   const ExperimentFolder f(folder);
   const auto rows = summarize(records);
   write_text_atomically(f.file("summary.csv"), summary_csv(rows));
-  const std::string markdown = summary_markdown(task, rows, records);
+  std::string markdown = summary_markdown(task, rows, records);
+  if (!note.empty()) {
+    const auto title_end = markdown.find("\n\n");
+    markdown.insert(title_end == std::string::npos ? markdown.size() : title_end + 2, "> " + note + "\n\n");
+  }
   write_text_atomically(f.file("summary.md"), markdown);
   const std::string figure = f.figure(task.name() + "_vs_demos");
   plot_summary(task, rows, paper_curve, figure);
@@ -308,9 +312,12 @@ std::vector<RunRecord> reproduce_and_summarise(const tasks::Task& task, Reproduc
       log << fmt::format("[reproduce] none of the grid's {} run{} has a record: no summary\n", runs, runs == 1 ? "" : "s");
       return;
     }
-    write_summary(task, folder, saved, paper_curve, log);
-    log << fmt::format("[reproduce] that summary is of the {} run{} saved; {} of the grid's {} have no record yet\n",
-                       saved.size(), saved.size() == 1 ? "" : "s", runs - std::min(runs, saved.size()), runs);
+    const std::string note = fmt::format("Partial: the summary of the {} run{} saved; {} of the grid's {} have no record yet "
+                                         "(failed or not run: the reproduction's log names them).",
+                                         saved.size(), saved.size() == 1 ? "" : "s",
+                                         runs - std::min(runs, saved.size()), runs);
+    write_summary(task, folder, saved, paper_curve, log, note);
+    log << "[reproduce] " << note << "\n";
     log.flush();
   };
   auto records = reproduce(task, options, log);

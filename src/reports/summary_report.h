@@ -49,15 +49,17 @@ void plot_summary(const tasks::Task& task, const std::vector<SummaryRow>& rows,
 
 /// A results folder's summary of `records`: summary.csv, summary.md (also
 /// printed on `log`) and `figures/TASK_vs_demos.png`, with `paper_curve` (may
-/// be empty) drawn dashed.
+/// be empty) drawn dashed. A `note` (may be empty) goes under summary.md's
+/// title, as a quoted paragraph.
 void write_summary(const tasks::Task& task, const std::string& folder, const std::vector<RunRecord>& records,
-                   const std::string& paper_curve, std::ostream& log);
+                   const std::string& paper_curve, std::ostream& log, const std::string& note = "");
 
 /// reproduce() and then the summary of its records (write_summary), as a
 /// whole reproduction ends; one job of a job list, its job lists or its data
-/// alone get none (the gathering run's). Where runs failed, the summary of
-/// the runs saved is written before the failure is rethrown, saying how
-/// many of the grid's runs it is missing (the report reads the records).
+/// alone get none (the gathering run's). Where runs failed (or the caller's
+/// on_run stopped the pool), the summary of the runs saved is written before
+/// that is rethrown, saying in summary.md and the log how many of the grid's
+/// runs it is missing.
 std::vector<RunRecord> reproduce_and_summarise(const tasks::Task& task, ReproduceOptions options, std::ostream& log);
 
 }  // namespace stablebc::experiments

@@ -23,6 +23,12 @@ namespace stablebc::experiments {
 namespace fs = std::filesystem;
 namespace {
 
+// Whether a data file is there; one that cannot be looked at is not.
+bool present(const std::string& path) {
+  std::error_code ec;
+  return fs::exists(path, ec);
+}
+
 using Clock = std::chrono::steady_clock;
 
 // Every run collects its own demonstrations, shared by the algorithms of its (demos, rep).
@@ -45,7 +51,7 @@ class FreshDemos final : public DataPlan {
   }
   std::string data_id(const RunKey& key) const override { return key.name(); }
   bool made(const RunKey& key, const std::string& out_dir) const override {
-    return fs::exists(ExperimentFolder(out_dir).data_file(key.name() + ".csv"));
+    return present(ExperimentFolder(out_dir).data_file(key.name() + ".csv"));
   }
 
  private:
@@ -95,8 +101,9 @@ class NestedPool final : public DataPlan {
   }
   std::string data_id(const RunKey& key) const override { return fmt::format("{}_rep{}", name_, key.rep); }
   bool made(const RunKey& key, const std::string& out_dir) const override {
-    return fs::exists(pool_path(key, out_dir));
+    return present(pool_path(key, out_dir));
   }
+  bool adopts() const override { return own_ == nullptr; }
 
  private:
   std::string pool_path(const RunKey& key, const std::string& out_dir) const {
@@ -134,7 +141,7 @@ class SubjectPools final : public DataPlan {
   }
   bool made(const RunKey& key, const std::string& out_dir) const override {
     for (int64_t s : subjects_.subjects_for(key.amount, key.rep))
-      if (!fs::exists(recording_path(s, out_dir))) return false;
+      if (!present(recording_path(s, out_dir))) return false;
     return true;
   }
 

@@ -73,6 +73,10 @@ class DataPlan {
   /// made. By the files' presence (they are written whole or not at all); a
   /// pool on disk is taken to hold the grid's largest count, as it was made.
   virtual bool made(const RunKey& key, const std::string& out_dir) const = 0;
+  /// Whether data() takes its files from a shared_data folder where they are
+  /// there (DataStore::adopt): all but an algorithm's own rounds, which
+  /// depend on its training settings.
+  virtual bool adopts() const { return true; }
 };
 
 /// The plan for `algorithm` in a grid of `demo_counts` with base seed `seed`:

@@ -62,7 +62,10 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
           o.on_runs_failed(records);
         } catch (const std::exception& e) {
           log << "[reproduce] the summary of the saved runs failed: " << one_line_message(e) << "\n";
+        } catch (...) {
+          log << "[reproduce] the summary of the saved runs failed\n";
         }
+        log.flush();
       }
       throw;
     }

@@ -95,8 +95,13 @@ std::string RunGrid::shared_item(const RunKey& key) const {
 }
 
 bool RunGrid::shared_item_made(const RunKey& key) const {
-  if (!plan(key.algorithm).made(key, options_.out_dir)) return false;
-  return !task_.info().trains_encoder || task_.prepared(ExperimentFolder(options_.out_dir).prepared_dir(key));
+  // Here, or in the shared_data folder the run would adopt it from (DataStore::adopt).
+  auto made_in = [&](const std::string& folder) {
+    if (!plan(key.algorithm).made(key, folder)) return false;
+    return !task_.info().trains_encoder || task_.prepared(ExperimentFolder(folder).prepared_dir(key));
+  };
+  if (made_in(options_.out_dir)) return true;
+  return !options_.shared_data.empty() && plan(key.algorithm).adopts() && made_in(options_.shared_data);
 }
 
 }  // namespace stablebc::experiments

@@ -35,9 +35,11 @@ class RunGrid {
   /// data or, where the task trains an encoder on it (per amount and
   /// repetition, the costlier part), the encoder.
   std::string shared_item(const RunKey& key) const;
-  /// Whether shared_item(key) is already in the results folder (its data
-  /// files and the task's preparation of them): a run killed before its
-  /// record left it, and the first run to need it will load it.
+  /// Whether shared_item(key) is already in the results folder or in the
+  /// shared_data folder it would be adopted from (its data files and the
+  /// task's preparation of them; a grid's settings cannot name an encoder):
+  /// a run killed before its record left it, and the first run to need it
+  /// will load it.
   bool shared_item_made(const RunKey& key) const;
 
  private:

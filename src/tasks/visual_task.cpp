@@ -139,7 +139,8 @@ void VisualTask::validate_data(const datasets::Dataset& data, const std::string&
 }
 
 bool VisualTask::prepared(const std::string& work_dir) const {
-  return std::filesystem::exists(work_dir + "/autoencoder.pt");
+  std::error_code ec;  // one that cannot be looked at is not there
+  return std::filesystem::exists(work_dir + "/autoencoder.pt", ec);
 }
 
 void VisualTask::prepare(training::TrainRunConfig& config, const datasets::Dataset& demos,

@@ -227,10 +227,9 @@ TEST(Reproduce, AFailedRunCostsOnlyThatRunAndThreeInARowStop) {
       << three.str();
 }
 
-// A run whose shared data failed to be made or read fails the runs sharing
-// it at once (it would fail the same way again), with the reason.
-// A reproduction whose runs failed summarises those it saved; with none
-// saved it writes no summary and says why, and the failure is the run's.
+// A reproduction whose runs failed summarises those it saved, marked as
+// partial; with none saved it writes no summary and says why, and the
+// failure is the run's.
 TEST(Reproduce, FailedRunsLeaveTheSummaryOfTheSavedOnes) {
   TempDir dir;
   tasks::IntersectionTask task;
@@ -250,12 +249,14 @@ TEST(Reproduce, FailedRunsLeaveTheSummaryOfTheSavedOnes) {
   stablebc::testing::damage_checkpoint(o.out_dir + "/runs/bc/demos2_rep1");
   std::ostringstream one;
   EXPECT_THROW_WITH(reproduce_and_summarise(task, o, one), InputError, "checkpoint.pt");
-  EXPECT_NE(one.str().find("that summary is of the 1 run saved; 1 of the grid's 2 have no record yet"),
+  EXPECT_NE(one.str().find("Partial: the summary of the 1 run saved; 1 of the grid's 2 have no record yet"),
             std::string::npos)
       << one.str();
-  EXPECT_TRUE(fs::exists(o.out_dir + "/summary.md"));
+  EXPECT_NE(read(o.out_dir + "/summary.md").find("> Partial: the summary of the 1 run saved;"), std::string::npos);
 }
 
+// A run whose shared data failed to be made or read fails the runs sharing
+// it at once (it would fail the same way again), with the reason.
 TEST(Reproduce, TheRunsSharingDataThatFailedAreNotRunAgain) {
   TempDir dir;
   tasks::IntersectionTask task;
@@ -313,12 +314,31 @@ TEST(Reproduce, DataOnDiskCountsAsMadeByEachPlansFiles) {
   auto q = tiny(dir.file("nested"));
   q.algorithms = {"bc", "dart"};
   const RunGrid pools(quadrotor, q);
+  ExperimentFolder(q.out_dir).claim("quadrotor", pools.options());  // a folder to share data from, below
   fs::create_directories(q.out_dir + "/data");
   stablebc::testing::write_file(q.out_dir + "/data/expert_rep1.csv", "");
   EXPECT_TRUE(pools.shared_item_made(bc));
   EXPECT_FALSE(pools.shared_item_made(dart));  // its own rounds, not the expert's pool
   stablebc::testing::write_file(q.out_dir + "/data/" + pools.shared_item(dart) + ".csv", "");
   EXPECT_TRUE(pools.shared_item_made(dart));
+  // Or in the folder the runs would take it from (--data-from): the
+  // expert's pool, not DART's own rounds (which depend on its settings).
+  auto q2 = tiny(dir.file("second"));
+  q2.algorithms = {"bc", "dart"};
+  q2.shared_data = q.out_dir;
+  const RunGrid second(quadrotor, q2);
+  EXPECT_TRUE(second.shared_item_made(bc));
+  EXPECT_FALSE(second.shared_item_made(dart));
+
+  // The arm's pools are robomimic HDF5 files.
+  const auto arm = tasks::make_task("arm");
+  auto a = tiny(dir.file("arm"));
+  const RunGrid hdf5(*arm, a);
+  fs::create_directories(a.out_dir + "/data");
+  stablebc::testing::write_file(a.out_dir + "/data/expert_rep1.csv", "");
+  EXPECT_FALSE(hdf5.shared_item_made(bc));
+  stablebc::testing::write_file(a.out_dir + "/data/expert_rep1.hdf5", "");
+  EXPECT_TRUE(hdf5.shared_item_made(bc));
 
   tasks::AirHockeyTask air_hockey;  // a recording per subject, pooled per (amount, repetition)
   auto h = tiny(dir.file("subjects"));
@@ -350,6 +370,28 @@ TEST(Reproduce, DataOnDiskCountsAsMadeByEachPlansFiles) {
   EXPECT_FALSE(nested.shared_item_made(bc));  // nor by a killed training's folder
   stablebc::testing::write_file(v.out_dir + "/data/demos2_rep1_prepared/autoencoder.pt", "");
   EXPECT_TRUE(nested.shared_item_made(bc));
+}
+
+// The pool's progress counts data on disk as made, as the runs will load it:
+// after the first run (repetition 1, which made its data), nothing is left
+// to make, repetition 2's demonstrations being there already.
+TEST(Reproduce, TheProgressCountsDataOnDiskAsMade) {
+  TempDir dir;
+  tasks::IntersectionTask task;
+  auto o = tiny(dir.file("exp"));
+  o.jobs = 1;
+  o.reps = 1;
+  std::ostringstream log;
+  ASSERT_EQ(reproduce(task, o, log).size(), 2u);
+  fs::copy_file(o.out_dir + "/data/demos2_rep0.csv", o.out_dir + "/data/demos2_rep2.csv");
+  o.reps = 3;
+  std::ostringstream more;
+  ASSERT_EQ(reproduce(task, o, more).size(), 6u);
+  const auto at = more.str().find("[reproduce] 3/6 done");
+  ASSERT_NE(at, std::string::npos) << more.str();
+  const std::string line = more.str().substr(at, more.str().find('\n', at) - at);
+  EXPECT_NE(line.find("demos2_rep1"), std::string::npos) << line;
+  EXPECT_EQ(line.find("data item"), std::string::npos) << line;
 }
 
 TEST(Reproduce, RecordsKeepPathsInsideTheResultsFolderRelative) {

@@ -223,7 +223,7 @@ TEST(Profile, ATaskWhoseRunFailsLeavesTheLaterTasksToRun) {
   EXPECT_NE(both.str().find("[all] profile two: 1 of 2 tasks stopped (intersection)"), std::string::npos)
       << both.str();
   // Its summary is of the runs it saved (repetitions 0 and 2), and says so.
-  EXPECT_NE(both.str().find("that summary is of the 2 runs saved; 1 of the grid's 3 have no record yet"),
+  EXPECT_NE(both.str().find("Partial: the summary of the 2 runs saved; 1 of the grid's 3 have no record yet"),
             std::string::npos)
       << both.str();
   const std::string summary = read_text_file(dir.file("out/intersection/summary.md"));
