@@ -18,7 +18,6 @@
 #include "stablebc/datasets/csv_fields.h"
 #include "stablebc/reports/cells.h"
 #include "stablebc/runner/experiment_folder.h"
-#include "stablebc/runner/run_grid.h"
 #include "stablebc/reports/markdown.h"
 #include "stablebc/plot/gnuplot.h"
 #include "stablebc/stats/rm_anova.h"
@@ -306,8 +305,7 @@ void write_summary(const tasks::Task& task, const std::string& folder, const std
 std::vector<RunRecord> reproduce_and_summarise(const tasks::Task& task, ReproduceOptions options, std::ostream& log) {
   if (!options.only.empty() || !options.emit_jobs.empty() || options.data_only) return reproduce(task, options, log);
   const std::string folder = options.out_dir, paper_curve = options.paper_curve;
-  options.on_runs_failed = [&](const std::vector<RunRecord>& saved) {
-    const size_t runs = RunGrid(task, options).runs().size();
+  options.on_runs_failed = [&](const std::vector<RunRecord>& saved, size_t runs) {
     if (saved.empty()) {
       log << fmt::format("[reproduce] none of the grid's {} run{} has a record: no summary\n", runs, runs == 1 ? "" : "s");
       return;

@@ -54,12 +54,13 @@ std::vector<RunRecord> reproduce(const tasks::Task& task, const ReproduceOptions
   } else if (o.data_only) {
     prepare_data(grid, todo, log);
   } else {
+    const size_t grid_runs = records.size() + todo.size();  // the pool appends to records
     try {
       run_pool(grid, costs, todo, records, log);
     } catch (...) {
       if (o.on_runs_failed) {
         try {
-          o.on_runs_failed(records);
+          o.on_runs_failed(records, grid_runs);
         } catch (const std::exception& e) {
           log << "[reproduce] the summary of the saved runs failed: " << one_line_message(e) << "\n";
         } catch (...) {

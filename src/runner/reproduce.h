@@ -47,10 +47,11 @@ struct ReproduceOptions : GridSettings {
   std::function<void(const RunRecord&, double seconds_left)> on_run;
   /// Called when the pool's runs failed (or it stopped), before that is
   /// rethrown, with every record the grid has saved, those of earlier
-  /// processes and this one's (may be empty): the summary of what finished
-  /// (reproduce_and_summarise, summary_report.h). Its own failure is logged,
-  /// and the runs' failure rethrown.
-  std::function<void(const std::vector<RunRecord>& saved)> on_runs_failed;
+  /// processes and this one's (may be empty), and the number of the grid's
+  /// runs: the summary of what finished (reproduce_and_summarise,
+  /// summary_report.h). Its own failure is logged, and the runs' failure
+  /// rethrown.
+  std::function<void(const std::vector<RunRecord>& saved, size_t grid_runs)> on_runs_failed;
 };
 
 /// The order in which the runs left are trained: the smallest data amount

@@ -38,10 +38,6 @@ std::string what_of(const std::exception_ptr& e) {
   }
 }
 
-int job_count(const ReproduceOptions& o) {
-  return std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
-}
-
 // The progress lines and the ETA of a pool, used under its mutex (Pool::mu_).
 class Progress {
  public:
@@ -51,12 +47,7 @@ class Progress {
     // The ETA weighs the runs by their estimated cost (the cheap amounts go
     // first, so the time per run done so far would promise too much) and
     // counts apart the items still to make (RunGrid::shared_item).
-    for (const auto& r : finished) eta_.data_present(grid.shared_item(r.key), r.collect_seconds);
-    for (const auto& key : todo) {
-      eta_.planned(grid.shared_item(key), estimate(key));
-      // made by a run killed before its record (a file's presence, no reading)
-      if (grid.shared_item_made(key)) eta_.data_present(grid.shared_item(key));
-    }
+    plan_eta(eta_, grid, costs, finished, todo);
   }
 
   void started() { ++running_; }
@@ -243,10 +234,23 @@ class Pool {
 
 }  // namespace
 
+int job_count(int jobs) { return std::max(1, jobs > 0 ? jobs : static_cast<int>(std::thread::hardware_concurrency())); }
+
+void plan_eta(RunEta& eta, const RunGrid& grid, const RunCosts& costs, const std::vector<RunRecord>& finished,
+              const std::vector<RunKey>& left) {
+  for (const auto& r : finished) eta.data_present(grid.shared_item(r.key), r.collect_seconds);
+  for (const auto& key : left) {
+    const std::string item = grid.shared_item(key);
+    eta.planned(item, costs.seconds(key));
+    // made by a run killed before its record (a file's presence, no reading)
+    if (grid.shared_item_made(key)) eta.data_present(item);
+  }
+}
+
 void run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
               std::vector<RunRecord>& records, std::ostream& log) {
   const auto& o = grid.options();
-  const int jobs = job_count(o);
+  const int jobs = job_count(o.jobs);
   log << fmt::format("[reproduce] task {}: {} runs ({} already finished, {} to do) in {}, {} parallel jobs\n",
                      grid.task().name(), todo.size() + records.size(), records.size(), todo.size(), o.out_dir,
                      jobs);

@@ -13,6 +13,8 @@
 
 namespace stablebc::experiments {
 
+class RunEta;
+
 /// Runs failing in a row stopped the pool: their cause is likely not one
 /// run's (a full disk, a broken build), so `reproduce --all` stops there too.
 class GridStopped : public Error {
@@ -34,6 +36,17 @@ class GridStopped : public Error {
 /// and is rethrown.
 void run_pool(const RunGrid& grid, const RunCosts& costs, const std::vector<RunKey>& todo,
               std::vector<RunRecord>& records, std::ostream& log);
+
+/// The parallel jobs that `jobs` asks for (0: one per core), at least one.
+int job_count(int jobs);
+
+/// Puts a grid on `eta`: the data items its `finished` records used (at what
+/// those records say they cost, which prices the items of their kind), and
+/// the runs `left` at `costs`' estimates with the items they need, an item
+/// already on disk (RunGrid::shared_item_made) counted as made. The pool's
+/// ETA and the `--all` plan both start from it.
+void plan_eta(RunEta& eta, const RunGrid& grid, const RunCosts& costs, const std::vector<RunRecord>& finished,
+              const std::vector<RunKey>& left);
 
 /// Only the data of `todo` (collected, prepared), on this thread: a job
 /// list's data step.

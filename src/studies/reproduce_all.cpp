@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <memory>
 #include <ostream>
-#include <thread>
 #include <vector>
 
 #include "stablebc/common/duration.h"
@@ -75,7 +74,7 @@ Planned plan_task(const TaskGrid& g, const AllOptions& o, int jobs, std::vector<
     refused.push_back(e.what());
     claimable = false;
   }
-  RunEta data(jobs);  // for its data items only
+  std::vector<RunRecord> records;
   std::vector<RunKey> left_keys;
   for (const auto& key : grid.runs()) {
     ++p.runs;
@@ -88,20 +87,16 @@ Planned plan_task(const TaskGrid& g, const AllOptions& o, int jobs, std::vector<
       continue;
     }
     try {
-      const auto record = folder.record(g.task, key, grid.options());
-      p.costs->measured(record);
-      data.data_present(grid.shared_item(key), record.collect_seconds);
+      records.push_back(folder.record(g.task, key, grid.options()));
+      p.costs->measured(records.back());
       ++p.finished;
     } catch (const InputError& e) {
       refused.push_back(e.what());
     }
   }
-  for (const auto& key : left_keys) {
-    p.estimate += p.costs->seconds(key);  // corrected by every finished run
-    data.planned(grid.shared_item(key), 0);
-    // Data a killed run made and no record counts: the run left will load it.
-    if (grid.shared_item_made(key)) data.data_present(grid.shared_item(key));
-  }
+  for (const auto& key : left_keys) p.estimate += p.costs->seconds(key);  // corrected by every finished run
+  RunEta data(jobs);  // for its data items, as the pool's ETA will count them
+  plan_eta(data, grid, *p.costs, records, left_keys);
   p.data_items = data.data_left();
   p.data_seconds = data.data_seconds_left();
   p.data_priced = data.data_priced();
@@ -113,7 +108,7 @@ std::string plural(size_t n, const char* word) { return fmt::format("{} {}{}", n
 }  // namespace
 
 void reproduce_all(const Profile& profile, const AllOptions& o, std::ostream& log) {
-  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs = job_count(o.jobs);
   std::vector<Planned> plan;
   std::vector<std::string> refused;
   size_t total = 0, done_before = 0, data_items = 0, unpriced_items = 0;
